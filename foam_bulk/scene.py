@@ -150,8 +150,8 @@ SPEC: dict[str, dict[str, _Key]] = {
         "state": _Key("str", "", "critical", choices=("critical", "density", "history")),
         "cap": _Key("cap", "", "auto", expect='true, false or "auto"'),
         "eta": _Key("float", "Pa s", 10.0, check=_nonneg, expect=">= 0"),
-        "nu_max": _Key("float", "m2/s", 1000.0, check=_pos, expect="> 0"),
-        "gamma_dot_min": _Key("float", "1/s", 1e-3, check=_pos, expect="> 0"),
+        "nu_max": _Key("float", "m2/s", 30000.0, check=_pos, expect="> 0"),
+        "gamma_dot_min": _Key("float", "1/s", 1e-4, check=_pos, expect="> 0"),
         "p_min": _Key("float", "Pa", 0.0, check=_nonneg, expect=">= 0"),
         "nu_relax": _Key("float", "-", 0.3, check=lambda x: 0 < x <= 1, expect="in (0, 1]"),
         "write_fields": _Key("bool", "", True),
@@ -199,7 +199,7 @@ SPEC: dict[str, dict[str, _Key]] = {
     },
     "solver": {
         "name": _Key("str", "", "simpleFoam", choices=("simpleFoam", "pimpleFoam")),
-        "iterations": _Key("int", "iterations", 4000, check=lambda x: x >= 1, expect=">= 1"),
+        "iterations": _Key("int", "iterations", 8000, check=lambda x: x >= 1, expect=">= 1"),
         "end_time": _Key("float", "s", 1.0, check=_pos, expect="> 0"),
         "delta_t": _Key("float", "s", None, check=_pos, expect="> 0"),
         "write_interval": _Key("float", "", None, check=_pos, expect="> 0"),
@@ -703,6 +703,13 @@ def _solver(
                 "s",
                 f"derived: 0.5 dx_min^2/nuMax with dx_min = {d_min:.4g} m (explicit viscous term)",
             )
+    if not steady:
+        notes.append(
+            f"[solver] {name}: the explicit part of the viscous term is stable only for "
+            f"dt below about dx_min^2/nuMax (nuMax {nu_max:g} m2/s), so end_time {end:g} s "
+            f"at dt {dt:g} s is {end / dt:.3g} steps; the discharge state itself is what "
+            "simpleFoam computes (README: Transient runs)"
+        )
     interval = values["solver.write_interval"]
     if interval is not None and abs(end / interval - round(end / interval)) > 1e-9:
         unit = "iterations" if steady else "s"

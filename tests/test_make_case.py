@@ -99,7 +99,7 @@ def test_transport_properties_are_the_plugin_interface(paper_case: Path) -> None
     assert tp["DruckerPragerCapCoeffs"]["cap"] is False
     assert tp["DruckerPragerCapCoeffs"]["writeFields"] is True
     assert tp["DruckerPragerCapCoeffs"]["eta"] == 10.0
-    assert tp["DruckerPragerCapCoeffs"]["nuMax"] == 1000.0
+    assert tp["DruckerPragerCapCoeffs"]["nuMax"] == 30000.0
     assert tp["DruckerPragerCapCoeffs"]["nuRelax"] == 0.3
 
 
@@ -107,7 +107,7 @@ def test_control_dict(paper_case: Path) -> None:
     cd = read(paper_case / "system/controlDict")
     assert cd["libs"] == [f'"{PLUGIN_LIBRARY}"']
     assert cd["application"] == "simpleFoam"
-    assert cd["endTime"] == 4000 and cd["deltaT"] == 1 and cd["writeInterval"] == 400
+    assert cd["endTime"] == 8000 and cd["deltaT"] == 1 and cd["writeInterval"] == 800
     assert cd["runTimeModifiable"] is False
     assert cd["OptimisationSwitches"]["stopAtWriteNowSignal"] == 12
     functions = cd["functions"]
