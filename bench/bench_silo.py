@@ -16,6 +16,7 @@ Run: ``make bench-silo`` (about 10 minutes on 2 cores; ``--levels coarse,medium`
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 import sys
@@ -24,13 +25,13 @@ import time
 from pathlib import Path
 
 from foam_bulk.casewriter import write_case
-from foam_bulk.errors import RunError
+from foam_bulk.errors import FoamBulkError, RunError
 from foam_bulk.material import tan_phi_beta_of_phi_i
 from foam_bulk.openfoam import project_root
 from foam_bulk.report import build_report, read_case, save_json
 from foam_bulk.runner import run_case
 from foam_bulk.scene import load_scene
-from foam_bulk.silo_check import shaft_agreement
+from foam_bulk.silo_check import shaft_agreement, wall_profile_change
 
 PAPER = project_root() / "cases" / "paper-silo" / "scene.toml"
 EXAMPLE = project_root() / "cases" / "example-powder" / "material.json"
@@ -48,49 +49,89 @@ def material_variant(dest: Path, phi_i_deg: float, cohesionless: bool) -> tuple[
     return path, float(dp["tan_phi_beta"])
 
 
-def one(root: Path, name: str, overrides: dict[str, object], max_time: float) -> str:
+HEADER = (
+    f"  {'case':34s} {'cells':>6s} {'conv':>5s} {'max sv Pa':>9s} {'Janssen':>9s}"
+    f" {'ratio':>6s} {'shaft':>6s} {'switch Pa':>9s} {'band Pa':>8s} {'iters':>6s}"
+    f" {'wall s':>7s}"
+)
+
+
+def one(
+    root: Path, name: str, overrides: dict[str, object], max_time: float
+) -> tuple[str, Path | None]:
+    """Make, run and report one case: its table line and the case (None if it failed)."""
     scene = load_scene(PAPER, {k: (v, "bench") for k, v in overrides.items()})
     case = write_case(scene, root / name.replace(" ", "-").replace("=", ""), force=True).case
     start = time.perf_counter()
     try:
         run_case(case, max_time=max_time)
     except RunError as exc:
-        return f"  {name:34s} run failed: {str(exc).splitlines()[0]}"
+        return f"  {name:34s} run failed: {str(exc).splitlines()[0]}", None
     wall = time.perf_counter() - start
-    report = build_report(read_case(case))
+    try:
+        report = build_report(read_case(case))
+    except FoamBulkError as exc:
+        return f"  {name:34s} no report: {str(exc).splitlines()[0]}", None
     (case / "report").mkdir(exist_ok=True)
     save_json(report, case / "report" / "report.json")
     a = shaft_agreement(case)
-    return (
+    line = (
         f"  {name:34s} {a.cells:6d} {'yes' if a.converged else 'no':>5s}"
         f" {a.max_vertical_stress_Pa:9.1f} {a.janssen_max_vertical_stress_Pa:9.1f}"
         f" {a.ratio_max:6.3f} {a.plateau_mean_ratio:6.3f} {a.switch_stress_peak_Pa:9.1f}"
-        f" {a.iterations:6d} {wall:7.1f}"
+        f" {a.switch_stress_band_Pa:8.1f} {a.iterations:6d} {wall:7.1f}"
     )
+    return line, case
 
 
-def sensitivity(levels: list[str], max_time: float) -> int:
-    """The answer's change with nuMax and gammaDotMin around the defaults."""
+def mesh_changes(cases: dict[str, Path]) -> str:
+    """The wall profiles' change from one mesh level to the next (relative L2)."""
+    parts = []
+    levels = [lv for lv in ("coarse", "medium", "fine") if lv in cases]
+    for a, b in itertools.pairwise(levels):
+        c = wall_profile_change(cases[b], cases[a])
+        parts.append(
+            f"{a}->{b}: shaft sigma_n {c.shaft_normal:.1%} tau_w {c.shaft_shear:.1%},"
+            f" hopper {c.hopper_normal:.1%} {c.hopper_shear:.1%},"
+            f" switch band {c.switch_band:+.1%}"
+        )
+    return "    wall change " + ("; ".join(parts) if parts else "(one level only)")
+
+
+def sensitivity(levels: list[str], max_time: float, extra: dict[str, object]) -> int:
+    """The answer's change with nuMax and gammaDotMin a factor 3 and 10 about the defaults."""
+    defaults = load_scene(PAPER).model
+    nu0, g0 = defaults.nu_max, defaults.gamma_dot_min
     print("bench-silo --sensitivity: paper silo, example powder, friction wall, feeder")
-    print(
-        f"  {'case':34s} {'cells':>6s} {'conv':>5s} {'max sv Pa':>9s} {'Janssen':>9s}"
-        f" {'ratio':>6s} {'shaft':>6s} {'switch Pa':>9s} {'iters':>6s} {'wall s':>7s}"
-    )
-    settings = [
-        ("model.nu_max", 300.0),
-        ("model.nu_max", 1000.0),
-        ("model.nu_max", 3000.0),
-        ("model.nu_max", 10000.0),
-        ("model.gamma_dot_min", 1e-4),
-        ("model.gamma_dot_min", 1e-2),
-    ]
+    print(f"  defaults: nuMax {nu0:g} m2/s, gammaDotMin {g0:g} 1/s")
+    print(HEADER)
+    settings: list[tuple[str, float]] = [("model.nu_max", nu0)]
+    settings += [("model.nu_max", nu0 * f) for f in (0.1, 0.3, 3.0)]
+    settings += [("model.gamma_dot_min", g0 * f) for f in (0.1, 10.0)]
     with tempfile.TemporaryDirectory(prefix="bench-silo-") as tmp:
         root = Path(tmp)
         for level in levels:
+            base: float | None = None
             for key, value in settings:
                 name = f"{key.split('.')[1]} {value:g} {level}"
-                print(one(root, name, {key: value, "mesh.level": level}, max_time), flush=True)
+                line, case = one(root, name, {**extra, key: value, "mesh.level": level},
+                                 max_time)
+                if case is not None:
+                    a = shaft_agreement(case)
+                    base = a.max_vertical_stress_Pa if base is None else base
+                    line += f" {a.max_vertical_stress_Pa / base - 1:+7.2%}"
+                print(line, flush=True)
     return 0
+
+
+def _number(text: str) -> object:
+    """A --set value: int, float or the text itself."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            continue
+    return text
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -100,19 +141,32 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--sensitivity",
         action="store_true",
-        help="instead: nuMax and gammaDotMin over the range the tool uses (phi_i 30, friction)",
+        help="instead: nuMax and gammaDotMin about the defaults (phi_i 30, friction wall)",
+    )
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a scene setting for every case, e.g. model.nu_relax=0.6 (repeatable)",
     )
     args = parser.parse_args(argv)
+    extra: dict[str, object] = {}
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        if not sep:
+            parser.error(f"--set {item}: expected KEY=VALUE, e.g. model.nu_relax=0.6")
+        extra[key] = _number(value)
+    if extra:
+        print("  with " + ", ".join(f"{k} = {v}" for k, v in extra.items()))
     if args.sensitivity:
-        return sensitivity(args.levels.split(","), args.max_time)
+        return sensitivity(args.levels.split(","), args.max_time, extra)
     levels = args.levels.split(",")
     print("bench-silo: paper silo (D 1 m, H 7 m, hopper 20 deg, outlet 0.3 m), feeder outlet")
-    print(
-        f"  {'case':34s} {'cells':>6s} {'conv':>5s} {'max sv Pa':>9s} {'Janssen':>9s}"
-        f" {'ratio':>6s} {'shaft':>6s} {'switch Pa':>9s} {'iters':>6s} {'wall s':>7s}"
-    )
+    print(HEADER)
     with tempfile.TemporaryDirectory(prefix="bench-silo-") as tmp:
         root = Path(tmp)
+        series: list[tuple[str, dict[str, object]]] = []
         for phi, c0 in [(30.0, False), (20.0, False), (40.0, False), (30.0, True)]:
             material, tb = material_variant(root, phi, c0)
             mu_w = 0.8 * tb / math.sqrt(3)
@@ -121,21 +175,26 @@ def main(argv: list[str] | None = None) -> int:
                 "wall.type": "friction",
                 "wall.friction_angle_deg": math.degrees(math.atan(mu_w)),
             }
-            label = f"phi_i {phi:g}{' c=0' if c0 else ''} friction"
-            for level in levels:
-                print(one(root, f"{label} {level}", {**wall, "mesh.level": level},
-                          args.max_time), flush=True)
+            series.append((f"phi_i {phi:g}{' c=0' if c0 else ''} friction", wall))
         material, _ = material_variant(root, 30.0, False)
-        for level in levels:
-            over = {"material.file": str(material), "mesh.level": level, "wall.type": "noSlip"}
-            print(one(root, f"phi_i 30 noSlip {level}", over, args.max_time), flush=True)
+        series.append(("phi_i 30 noSlip", {"material.file": str(material), "wall.type": "noSlip"}))
+        for label, over in series:
+            cases: dict[str, Path] = {}
+            for level in levels:
+                line, case = one(root, f"{label} {level}",
+                                 {**over, **extra, "mesh.level": level}, args.max_time)
+                print(line, flush=True)
+                if case is not None:
+                    cases[level] = case
+            print(mesh_changes(cases), flush=True)
         over = {
             "material.file": str(material),
             "outlet.type": "free",
             "wall.type": "noSlip",
             "mesh.level": "coarse",
         }
-        print(one(root, "phi_i 30 noSlip FREE outlet coarse", over, args.max_time), flush=True)
+        print(one(root, "phi_i 30 noSlip FREE outlet coarse", {**over, **extra},
+                  args.max_time)[0], flush=True)
     return 0
 
 

@@ -15,12 +15,24 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from foam_bulk.errors import ReportError
 
-__all__ = ["ShaftAgreement", "shaft_agreement"]
+__all__ = [
+    "ShaftAgreement",
+    "WallProfileChange",
+    "shaft_agreement",
+    "switch_band_mean",
+    "wall_profile_change",
+]
+
+#: half-width of the band about the shaft-hopper transition over which the switch stress
+#: is averaged, in shaft diameters: a length fixed in metres, so that it converges with the
+#: mesh where the peak at the corner does not
+SWITCH_BAND_DIAMETERS = 0.25
 
 
 @dataclass(frozen=True)
@@ -37,6 +49,99 @@ class ShaftAgreement:
     plateau_worst_deviation: float  # largest |sigma/sigma_J - 1| away from the ends
     plateau_mean_ratio: float  # mean sigma/sigma_J away from the ends
     switch_stress_peak_Pa: float
+    switch_stress_band_Pa: float  # mean wall normal stress within SWITCH_BAND of the transition
+
+
+@dataclass(frozen=True)
+class WallProfileChange:
+    """How much the wall stress profile of a run differs from a reference run.
+
+    Relative L2 differences, ||a - b|| / ||b|| over height, of the wall normal and shear
+    stresses, separately for the shaft and the hopper wall outside the switch band
+    (SWITCH_BAND_DIAMETERS D either side of the transition), and the change of the mean
+    normal stress inside that band.
+    """
+
+    shaft_normal: float
+    shaft_shear: float
+    hopper_normal: float
+    hopper_shear: float
+    switch_band: float  # (band mean of the run) / (band mean of the reference) - 1
+
+
+def _read_json(path: Path, hint: str) -> dict[str, Any]:
+    try:
+        data: dict[str, Any] = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        msg = f"{path}: not found; {hint}"
+        raise ReportError(msg) from None
+    return data
+
+
+def _wall(case: Path | str) -> tuple[dict[str, Any], float, float]:
+    """The report's wall profile, the transition height [m] and the shaft diameter [m]."""
+    report = _read_json(
+        Path(case) / "report" / "report.json", f"run 'foam-bulk report {case}' first"
+    )
+    scene = _read_json(Path(case) / "scene.json", "not a foam-bulk case")
+    plane = scene["values"]["silo"]["shape"]["value"] == "plane"
+    diameter = float(scene["janssen"]["hydraulic_ratio_m"]) * (2 if plane else 4)
+    return report["profiles"]["wall"], float(report["transition_height_m"]), diameter
+
+
+def _profile(wall: dict[str, Any], key: str) -> tuple[np.ndarray, np.ndarray]:
+    z = np.asarray(wall["height_m"], dtype=float)
+    v = np.asarray(wall[key], dtype=float)
+    order = np.argsort(z)
+    return z[order], v[order]
+
+
+def _integral(v: np.ndarray, z: np.ndarray) -> float:
+    """Trapezoidal integral of v over z (numpy >= 1.24 has no common name for it)."""
+    return float(np.sum((v[1:] + v[:-1]) * np.diff(z)) / 2)
+
+
+def _band_mean(z: np.ndarray, v: np.ndarray, lo: float, hi: float) -> float:
+    """Mean of the piecewise-linear profile v(z) over [lo, hi] (height-weighted)."""
+    grid = np.linspace(max(lo, z[0]), min(hi, z[-1]), 401)
+    return float(_integral(np.interp(grid, z, v), grid) / (grid[-1] - grid[0]))
+
+
+def switch_band_mean(case: Path | str) -> float:
+    """Mean wall normal stress [Pa] within SWITCH_BAND_DIAMETERS D of the transition."""
+    wall, z_t, diameter = _wall(case)
+    z, sn = _profile(wall, "normal_stress_Pa")
+    half = SWITCH_BAND_DIAMETERS * diameter
+    return _band_mean(z, sn, z_t - half, z_t + half)
+
+
+def _l2_change(za: np.ndarray, va: np.ndarray, zb: np.ndarray, vb: np.ndarray,
+               lo: float, hi: float) -> float:
+    """||a - b|| / ||b|| over [lo, hi] of two piecewise-linear profiles."""
+    grid = np.linspace(max(lo, za[0], zb[0]), min(hi, za[-1], zb[-1]), 4001)
+    a, b = np.interp(grid, za, va), np.interp(grid, zb, vb)
+    norm = float(np.sqrt(_integral(b**2, grid)))
+    return float(np.sqrt(_integral((a - b) ** 2, grid))) / max(norm, 1e-300)
+
+
+def wall_profile_change(case: Path | str, reference: Path | str) -> WallProfileChange:
+    """The wall stress profile of ``case`` against that of ``reference`` (see the class).
+
+    Both profiles (face values, piecewise linear in height) are compared on one height
+    grid, so meshes of any resolution compare.
+    """
+    wa, z_t, diameter = _wall(case)
+    wb, _, _ = _wall(reference)
+    half = SWITCH_BAND_DIAMETERS * diameter
+    parts = {"shaft": (z_t + half, np.inf), "hopper": (-np.inf, z_t - half)}
+    out: dict[str, float] = {}
+    for key, name in (("normal_stress_Pa", "normal"), ("shear_stress_Pa", "shear")):
+        za, va = _profile(wa, key)
+        zb, vb = _profile(wb, key)
+        for part, (lo, hi) in parts.items():
+            out[f"{part}_{name}"] = _l2_change(za, va, zb, vb, lo, hi)
+    band = switch_band_mean(case) / switch_band_mean(reference) - 1.0
+    return WallProfileChange(switch_band=band, **out)
 
 
 def shaft_agreement(case: Path | str) -> ShaftAgreement:
@@ -77,4 +182,5 @@ def shaft_agreement(case: Path | str) -> ShaftAgreement:
         plateau_worst_deviation=float(np.abs(ratio - 1).max()),
         plateau_mean_ratio=float(ratio.mean()),
         switch_stress_peak_Pa=float(report["switch_stress_peak_Pa"]),
+        switch_stress_band_Pa=switch_band_mean(case),
     )
