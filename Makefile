@@ -17,7 +17,7 @@ WMAKE_ENV := WM_PROJECT_DIR=$(TOOLCHAIN) WM_DIR=$(TOOLCHAIN)/wmake WM_PROJECT=Op
   WM_NCOMPPROCS=2 FOAM_SRC=$(TOOLCHAIN)/src LIB_SRC=$(TOOLCHAIN)/src FOAM_LIBBIN=/usr/lib \
   FOAM_USER_LIBBIN=$(LIBDIR) FOAM_MPI=dummy PATH=$(TOOLCHAIN)/wmake:$$PATH
 
-.PHONY: setup plugin test lint demo bench bench-plugin bench-verification bench-silo bench-study clean
+.PHONY: setup plugin test lint demo bench bench-plugin bench-verification bench-silo bench-transient bench-study clean
 
 ## setup: install OpenFOAM, its sources (headers, wmake) and .venv; idempotent
 setup:
@@ -67,12 +67,16 @@ bench-verification: setup plugin
 bench-silo: setup plugin
 	$(PY) bench/bench_silo.py
 
+## bench-transient: pimpleFoam from the converged discharge at growing time steps (minutes)
+bench-transient: setup plugin
+	$(PY) bench/bench_transient.py
+
 ## bench-study: cost against cells, MPI speed-up, fit with bootstrap (about 15 min)
 bench-study: setup plugin
 	$(PY) bench/bench_study.py
 
 ## bench: all benchmarks
-bench: bench-plugin bench-verification bench-silo bench-study
+bench: bench-plugin bench-verification bench-silo bench-transient bench-study
 
 clean:
 	rm -rf build/lib src/DruckerPragerCapViscosity/Make/linux64* src/DruckerPragerCapViscosity/lnInclude
