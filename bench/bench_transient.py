@@ -73,7 +73,8 @@ def transient(root: Path, level: str, source: Path, factor: float, steps: int,
     wall = time.perf_counter() - start
     (case / "report").mkdir(exist_ok=True)
     save_json(build_report(read_case(case)), case / "report" / "report.json")
-    return "stable", result.iterations, shaft_agreement(case).max_vertical_stress_Pa, wall
+    value = shaft_agreement(case).max_vertical_stress_Pa
+    return "finite", result.iterations, value, wall
 
 
 def _is_time(name: str) -> bool:
@@ -94,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--level", default="coarse")
     parser.add_argument("--steps", type=int, default=300)
-    parser.add_argument("--factors", default="1,10,100,1000", help="dt / make-case's default")
+    parser.add_argument("--factors", default="1,10,30,100,1000", help="dt / make-case's default")
     args = parser.parse_args(argv)
     scene = load_scene(PAPER, {"mesh.level": (args.level, "bench"),
                                "solver.name": ("pimpleFoam", "bench")})
@@ -113,8 +114,11 @@ def main(argv: list[str] | None = None) -> int:
             verdict, done, value, wall = transient(root, args.level, source, factor,
                                                    args.steps, default_dt)
             change = f"{value / sigma - 1:+8.2%}" if value is not None else f"{'-':>8s}"
-            rate = wall / max(done, 1)
             if value is not None:
+                # a stable run keeps the steady state it started from
+                verdict = "stable" if abs(value / sigma - 1) < 0.01 else "finite, but leaving it"
+            rate = wall / max(done, 1)
+            if verdict == "stable" and per_step is None:
                 per_step = rate
             print(f"  {factor * default_dt:9.3g} {factor:9g} {verdict:58s} {done:6d}"
                   f" {change} {rate:8.4f}", flush=True)
