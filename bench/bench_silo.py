@@ -7,10 +7,15 @@ the powder: tan(phi_w) = 0.8 tan(phi_beta)/sqrt(3)) and the feeder outlet, and t
 30 deg powder also on a no-slip wall, every case goes through make-case, run and report
 (as `foam-bulk` does) and the table prints the shaft's largest section-averaged vertical
 stress, its ratio to the model-consistent Janssen value, the mean ratio along the shaft
-away from its ends (foam_bulk.silo_check), the switch-stress peak, the iterations and
-the wall time. One coarse case with a free outlet (p = 0) shows the creeping state.
+away from its ends (foam_bulk.silo_check), the switch-stress peak and its mean over
+the band D/4 either side of the transition, the iterations and the wall time; after each
+powder, the wall profiles' change from one mesh level to the next (shaft, hopper, switch
+band). One coarse case with a free outlet (p = 0) shows the creeping state.
+``--sensitivity`` instead runs the paper scene at nuMax and gammaDotMin about the
+defaults and prints each answer's change from the defaults' on the same mesh.
 
-Run: ``make bench-silo`` (about 10 minutes on 2 cores; ``--levels coarse,medium`` for less).
+Run: ``make bench-silo`` (about 25 minutes on 2 cores; ``--levels coarse,medium`` for
+less); ``--set model.nu_relax=0.6`` changes a setting of every case.
 """
 
 from __future__ import annotations
