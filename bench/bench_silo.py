@@ -29,6 +29,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 from foam_bulk.casewriter import write_case
 from foam_bulk.errors import FoamBulkError, RunError
 from foam_bulk.material import tan_phi_beta_of_phi_i
@@ -103,6 +105,42 @@ def mesh_changes(cases: dict[str, Path]) -> str:
     return "    wall change " + ("; ".join(parts) if parts else "(one level only)")
 
 
+def plot_levels(cases: dict[str, Path], path: Path, title: str) -> None:
+    """Wall and section stresses of one powder on every mesh level, with Janssen (PNG)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(13.0, 6.5), layout="constrained")
+    ax_n, ax_t, ax_v = fig.subplots(1, 3, sharey=True)
+    for i, (level, case) in enumerate(cases.items()):
+        report = json.loads((case / "report" / "report.json").read_text())
+        wall, sec = report["profiles"]["wall"], report["profiles"]["section"]
+        kw = {"color": f"C{i}", "lw": 1.0, "ms": 2.5, "label": f"{level} ({report['cells']} cells)"}
+        ax_n.plot(np.array(wall["normal_stress_Pa"]) / 1e3, wall["height_m"], "o-", **kw)
+        ax_t.plot(np.array(wall["shear_stress_Pa"]) / 1e3, wall["height_m"], "o-", **kw)
+        ax_v.plot(np.array(sec["vertical_stress_Pa"]) / 1e3, sec["height_m"], "o-", **kw)
+        if i == len(cases) - 1:
+            jn = np.array(wall.get("janssen_model_consistent_normal_Pa", []), dtype=float)
+            jt = np.array(wall.get("janssen_model_consistent_shear_Pa", []), dtype=float)
+            jv = np.array(sec.get("janssen_model_consistent_Pa", []), dtype=float)
+            jk = {"color": "0.1", "lw": 1.6, "label": "Janssen, model-consistent"}
+            if jn.size:
+                ax_n.plot(jn / 1e3, wall["height_m"], **jk)
+                ax_t.plot(jt / 1e3, wall["height_m"], **jk)
+            if jv.size:
+                ax_v.plot(jv / 1e3, sec["height_m"], **jk)
+            z_t = float(report["transition_height_m"])
+    for ax, name in ((ax_n, "wall normal stress [kPa]"), (ax_t, "wall shear stress [kPa]"),
+                     (ax_v, "section-averaged vertical stress [kPa]")):
+        ax.axhline(z_t, color="0.5", ls=":", lw=0.9)
+        ax.set_xlabel(name)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="upper right")
+    ax_n.set_ylabel("height above the outlet [m]")
+    fig.suptitle(title, fontsize=11)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+
+
 def sensitivity(levels: list[str], max_time: float, extra: dict[str, object]) -> int:
     """The answer's change with nuMax and gammaDotMin a factor 3 and 10 about the defaults."""
     defaults = load_scene(PAPER).model
@@ -148,6 +186,10 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="instead: nuMax and gammaDotMin about the defaults (phi_i 30, friction wall)",
     )
+    parser.add_argument("--plots", type=Path, default=None, metavar="DIR",
+                        help="write each powder's profiles on every mesh level as a PNG")
+    parser.add_argument("--only", default="", metavar="TEXT",
+                        help="only the powders whose label contains TEXT, e.g. 'phi_i 30 fr'")
     parser.add_argument(
         "--set",
         action="append",
@@ -184,6 +226,8 @@ def main(argv: list[str] | None = None) -> int:
         material, _ = material_variant(root, 30.0, False)
         series.append(("phi_i 30 noSlip", {"material.file": str(material), "wall.type": "noSlip"}))
         for label, over in series:
+            if args.only not in label:
+                continue
             cases: dict[str, Path] = {}
             for level in levels:
                 line, case = one(root, f"{label} {level}",
@@ -192,6 +236,10 @@ def main(argv: list[str] | None = None) -> int:
                 if case is not None:
                     cases[level] = case
             print(mesh_changes(cases), flush=True)
+            if args.plots is not None and cases:
+                png = args.plots / f"{label.replace(' ', '-').replace('=', '')}.png"
+                plot_levels(cases, png, f"paper silo, {label}: every mesh level")
+                print(f"    picture: {png}", flush=True)
         over = {
             "material.file": str(material),
             "outlet.type": "free",
