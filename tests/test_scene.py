@@ -197,6 +197,11 @@ def test_pimple_time_step_is_derived(tmp_path: Path) -> None:
     assert 0 < s.solver.delta_t < 1e-3
     assert "dx_min^2/nuMax" in s.records["solver.delta_t"].source
     assert "solver.iterations" not in s.records
+    # the note says how many steps the run is, from the step make-case chose
+    note = next(n for n in s.notes if n.startswith("[solver] pimpleFoam"))
+    assert f"{0.01 / s.solver.delta_t:.3g} steps" in note
+    steady = load_scene(scene_file(tmp_path, BASE))
+    assert not any(n.startswith("[solver] simpleFoam") for n in steady.notes)
 
 
 def test_flat_bottom_and_plane_sections() -> None:

@@ -76,3 +76,34 @@ def test_shaft_agrees_with_model_consistent_janssen(discharged: Path) -> None:
     assert abs(a.plateau_mean_ratio - 1) < 0.01, a
     # the switch: the wall normal stress peaks at the transition, above the shaft's
     assert a.switch_stress_peak_Pa > 1.3 * janssen
+
+
+def _run_with(root: Path, name: str, overrides: dict[str, tuple[object, str]]) -> Path:
+    case = write_case(load_scene(PAPER, overrides), root / name).case
+    run_case(case)
+    (case / "report").mkdir(exist_ok=True)
+    save_json(build_report(read_case(case)), case / "report" / "report.json")
+    return case
+
+
+@pytest.mark.openfoam
+@pytest.mark.parametrize(
+    ("key", "factor"), [("model.nu_max", 3.0), ("model.gamma_dot_min", 0.1)]
+)
+def test_stiffer_limits_than_the_defaults_leave_the_answer(
+    discharged: Path, tmp_path: Path, key: str, factor: float
+) -> None:
+    """nuMax 3x larger, or gammaDotMin 10x smaller, than the defaults: < 1 % change."""
+    scene = load_scene(PAPER)
+    default = scene.model.nu_max if key == "model.nu_max" else scene.model.gamma_dot_min
+    overrides = {
+        "wall.type": ("friction", "test"),
+        "wall.friction_angle_deg": (math.degrees(math.atan(0.4)), "test"),
+        key: (default * factor, "test"),
+    }
+    stiffer = shaft_agreement(_run_with(tmp_path, "stiffer", overrides))
+    base = shaft_agreement(discharged)
+    assert stiffer.converged
+    change = stiffer.max_vertical_stress_Pa / base.max_vertical_stress_Pa - 1
+    assert abs(change) < 0.01, (key, change)
+    assert abs(stiffer.plateau_mean_ratio - base.plateau_mean_ratio) < 0.01
