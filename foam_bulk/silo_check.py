@@ -8,6 +8,11 @@ surface nor the shaft-hopper transition disturbs the Janssen state. The band lef
 at each end is one shaft diameter (hydraulic ratio times 4): the switch at the
 transition is a corner of the wall and its stress peak sharpens with the mesh (see the
 closing note of issue 5), so the largest value near it is not a mesh-converged number.
+
+Two runs (meshes, settings) compare through their wall profiles: :func:`wall_profile_change`
+gives the relative L2 change of the wall normal and shear stresses over the shaft and over
+the hopper outside a band of SWITCH_BAND_DIAMETERS shaft diameters either side of the
+transition, and the change of the band's mean normal stress (:func:`switch_band_mean`).
 """
 
 from __future__ import annotations
@@ -83,10 +88,15 @@ def _wall(case: Path | str) -> tuple[dict[str, Any], float, float]:
     report = _read_json(
         Path(case) / "report" / "report.json", f"run 'foam-bulk report {case}' first"
     )
-    scene = _read_json(Path(case) / "scene.json", "not a foam-bulk case")
-    plane = scene["values"]["silo"]["shape"]["value"] == "plane"
-    diameter = float(scene["janssen"]["hydraulic_ratio_m"]) * (2 if plane else 4)
+    diameter = _shaft_width(case)
     return report["profiles"]["wall"], float(report["transition_height_m"]), diameter
+
+
+def _shaft_width(case: Path | str) -> float:
+    """The shaft's width from scene.json [m]: D = 4 A/U (round), B = 2 A/U (slot)."""
+    scene = _read_json(Path(case) / "scene.json", "not a foam-bulk case (no scene.json)")
+    plane = scene["values"]["silo"]["shape"]["value"] == "plane"
+    return float(scene["janssen"]["hydraulic_ratio_m"]) * (2 if plane else 4)
 
 
 def _profile(wall: dict[str, Any], key: str) -> tuple[np.ndarray, np.ndarray]:
@@ -118,7 +128,10 @@ def switch_band_mean(case: Path | str) -> float:
 def _l2_change(za: np.ndarray, va: np.ndarray, zb: np.ndarray, vb: np.ndarray,
                lo: float, hi: float) -> float:
     """||a - b|| / ||b|| over [lo, hi] of two piecewise-linear profiles."""
-    grid = np.linspace(max(lo, za[0], zb[0]), min(hi, za[-1], zb[-1]), 4001)
+    lo, hi = max(lo, za[0], zb[0]), min(hi, za[-1], zb[-1])
+    if not hi > lo:
+        return float("nan")  # no such part of the wall (a flat bottom has no hopper)
+    grid = np.linspace(lo, hi, 4001)
     a, b = np.interp(grid, za, va), np.interp(grid, zb, vb)
     norm = float(np.sqrt(_integral(b**2, grid)))
     return float(np.sqrt(_integral((a - b) ** 2, grid))) / max(norm, 1e-300)
@@ -147,25 +160,13 @@ def wall_profile_change(case: Path | str, reference: Path | str) -> WallProfileC
 def shaft_agreement(case: Path | str) -> ShaftAgreement:
     """Read ``CASE/report/report.json`` and compare the shaft with Janssen."""
     path = Path(case) / "report" / "report.json"
-    try:
-        report = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        msg = f"{path}: no report; run 'foam-bulk report {case}' first"
-        raise ReportError(msg) from None
+    report = _read_json(path, f"run 'foam-bulk report {case}' first")
     section = report["profiles"]["section"]
     depth = np.asarray(section["depth_m"], dtype=float)
     sigma = np.asarray(section["vertical_stress_Pa"], dtype=float)
     janssen = np.asarray(section["janssen_model_consistent_Pa"], dtype=float)
     shaft_height = float(report["shaft_height_m"])
-    scene_path = Path(case) / "scene.json"
-    try:
-        scene = json.loads(scene_path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        msg = f"{scene_path}: not a foam-bulk case (no scene.json)"
-        raise ReportError(msg) from None
-    # the shaft's width: D = 4 A/U (round), B = 2 A/U (slot)
-    plane = scene["values"]["silo"]["shape"]["value"] == "plane"
-    diameter = float(scene["janssen"]["hydraulic_ratio_m"]) * (2 if plane else 4)
+    diameter = _shaft_width(case)
     keep = (depth > diameter) & (depth < shaft_height - diameter) & (janssen > 0)
     if not np.any(keep):
         msg = f"{path}: the shaft is shorter than two diameters: no Janssen plateau to compare"
