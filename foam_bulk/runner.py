@@ -68,6 +68,11 @@ STOP_SIGNAL = signal.SIGUSR2
 SETTLE = 2
 #: growth of the largest judged residual over the divergence window that counts as diverging
 GROWTH = 100.0
+#: the level a grown series must reach to count as diverging: growth far below it is a
+#: transient of a run still close to its solution (measured: a strong cohesive silo's
+#: continuity error grew from 1.9e-8 to 7e-7 and the same case converged with nuRelax 0.15)
+DIVERGED_RESIDUAL = 0.1
+DIVERGED_CONTINUITY = 1e-3
 
 _TIME = re.compile(r"^Time = (\S+)\s*$")
 _SOLVE = re.compile(
@@ -260,10 +265,19 @@ class LogState:
 
         Two series are watched: the largest judged initial residual, and the continuity
         error (sum local), which unlike OpenFOAM's normalised residuals is not bounded
-        by 1 and so shows a blow-up even when the residuals sit at 1.
+        by 1 and so shows a blow-up even when the residuals sit at 1. Either must also
+        have reached its level (DIVERGED_RESIDUAL, DIVERGED_CONTINUITY).
         """
-        for name, series in (("residual", self.history), ("continuity error", self.continuity)):
-            if len(series) >= window and _growing(list(series)[-window:], window):
+        watched = (
+            ("residual", self.history, DIVERGED_RESIDUAL),
+            ("continuity error", self.continuity, DIVERGED_CONTINUITY),
+        )
+        for name, series, level in watched:
+            if (
+                len(series) >= window
+                and series[-1] >= level
+                and _growing(list(series)[-window:], window)
+            ):
                 return f"{name} {series[-window]:.3g} -> {series[-1]:.3g}"
         return None
 

@@ -100,6 +100,11 @@ def test_growth_nan_and_fatal_are_seen() -> None:
     for t in range(1, 12):  # the 11th Time line closes the 10th iteration
         feed(s, iteration(t, 0.9, 0.9, 0.9, 0.9, cont=10.0**t))
     assert s.diverging(10) is not None and "continuity error" in str(s.diverging(10))
+    # the same 1000-fold trend at the level of a run close to its solution is a transient
+    small = LogState(keep=20)
+    for t in range(1, 12):
+        feed(small, iteration(t, 1e-4, 1e-4, 1e-4, 1e-4, cont=1e-9 * 2.0**t))
+    assert small.diverging(10) is None
     spike = LogState(keep=20)
     for t in range(1, 12):
         feed(spike, iteration(t, 1e-3 if t != 9 else 1.0, 1e-3, 0.1, 1e-3))
