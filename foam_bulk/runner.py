@@ -11,8 +11,10 @@ whole output kept in ``CASE/log.<stage>``):
 
 The solver's log is read as it is written. The run stops, with a one-line reason and the
 last meaningful log lines, on: a non-zero exit; ``FOAM FATAL`` in a log even with exit 0;
-NaN or infinite residuals (or a trapped floating-point exception); residuals growing for
-``divergence_window`` iterations; the wall-time limit ``max_time``. It also stops, cleanly,
+NaN or infinite residuals (or a trapped floating-point exception); residuals or the
+continuity error growing for ``divergence_window`` iterations up to a level that is no
+transient (:data:`DIVERGED_RESIDUAL`, :data:`DIVERGED_CONTINUITY`); the wall-time limit
+``max_time``. It also stops, cleanly,
 when it has converged: the initial residuals of p and of the in-plane velocity components
 (Ux, Uz; the wedge's out-of-plane Uy stalls and is not used) all below the tolerance for
 two iterations in a row. Stopping the solver is always clean: it is sent the signal the
