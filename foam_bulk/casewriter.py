@@ -16,7 +16,7 @@ from __future__ import annotations
 import json
 import shutil
 import tempfile
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -27,7 +27,7 @@ from foam_bulk import __version__
 from foam_bulk.errors import CaseExistsError, SceneError
 from foam_bulk.geometry import PATCHES, BlockMesh, extrude, section
 from foam_bulk.janssen import GRAVITY
-from foam_bulk.openfoam import PLUGIN_LIBRARY, plugin_library, project_root
+from foam_bulk.openfoam import PLUGIN_LIBRARY, SEQUENCE_DIR, plugin_library, project_root
 from foam_bulk.scene import Scene
 
 __all__ = ["TEMPLATES", "CaseSummary", "block_mesh", "write_case"]
@@ -186,9 +186,19 @@ def _replaceable(case: Path) -> bool:
 
 
 def write_case(
-    scene: Scene, case: Path | str, *, force: bool = False, progress: Progress | None = None
+    scene: Scene,
+    case: Path | str,
+    *,
+    force: bool = False,
+    progress: Progress | None = None,
+    sequence: Sequence[Scene] = (),
 ) -> CaseSummary:
-    """Write ``scene`` as the OpenFOAM case ``case``; see the module docstring."""
+    """Write ``scene`` as the OpenFOAM case ``case``; see the module docstring.
+
+    ``sequence``: the same scene on coarser mesh levels (``[solver] mesh_sequence``), each
+    written as a complete case ``CASE/sequence/LEVEL`` that ``foam-bulk run`` converges
+    first, coarse to fine, and maps onto the next as its initial state.
+    """
     case = Path(case)
     say = progress or (lambda _msg: None)
     if case.exists() or case.is_symlink():
@@ -205,6 +215,11 @@ def write_case(
     tmp = Path(tempfile.mkdtemp(prefix=f".{case.name}.", dir=case.parent))
     try:
         files = _write_into(scene, tmp, say)
+        for coarser in sequence:
+            sub = tmp / SEQUENCE_DIR / coarser.mesh_level
+            sub.mkdir(parents=True)
+            files += [f"{SEQUENCE_DIR}/{coarser.mesh_level}/{f}" for f in
+                      _write_into(coarser, sub, say)]
         if case.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{case.name}.old.", dir=case.parent))
             case.rename(old / case.name)

@@ -51,7 +51,13 @@ def run(args: argparse.Namespace) -> int:
         if value is not None:
             overrides[key] = (value, f"command line {flag}")
     scene = load_scene(args.scene, overrides)
-    summary = write_case(scene, args.output, force=args.force)
+    coarser = []
+    if scene.solver.mesh_sequence:
+        # the same scene on every coarser level, converged first by foam-bulk run
+        for level in list(LEVELS)[: list(LEVELS).index(scene.mesh_level)]:
+            source = f"[solver] mesh_sequence (of the {scene.mesh_level} mesh)"
+            coarser.append(load_scene(args.scene, {**overrides, "mesh.level": (level, source)}))
+    summary = write_case(scene, args.output, force=args.force, sequence=coarser)
     if args.quiet:
         return 0
     out = sys.stdout
@@ -72,5 +78,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"  cap {'on' if cap['active'] else 'off'}: {cap['why']}", file=out)
     for note in scene.notes:
         print(f"  note: {note}", file=out)
+    if coarser:
+        levels = ", ".join(s.mesh_level for s in coarser)
+        print(f"  mesh sequence: {levels} first (in {summary.case}/sequence)", file=out)
     print(f"  next: foam-bulk run {summary.case}   (or {summary.case}/Allrun)", file=out)
     return 0

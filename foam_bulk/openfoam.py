@@ -16,6 +16,7 @@ from foam_bulk.errors import ToolchainError
 __all__ = [
     "OPENFOAM_RUN_DIR",
     "PLUGIN_LIBRARY",
+    "SEQUENCE_DIR",
     "plugin_library",
     "project_root",
     "require_binary",
@@ -26,6 +27,8 @@ __all__ = [
 OPENFOAM_RUN_DIR = "/usr/share/openfoam"
 #: File name of the viscosity plug-in, as written in a case's ``libs (...)``.
 PLUGIN_LIBRARY = "libDruckerPragerCapViscosity.so"
+#: where a case keeps its coarser mesh levels ([solver] mesh_sequence): CASE/sequence/LEVEL
+SEQUENCE_DIR = "sequence"
 
 
 def project_root() -> Path:

@@ -40,14 +40,20 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, TextIO
 
 from foamlib import FoamFile
 
 from foam_bulk.errors import RunError
-from foam_bulk.openfoam import PLUGIN_LIBRARY, plugin_library, require_binary, run_env
+from foam_bulk.openfoam import (
+    PLUGIN_LIBRARY,
+    SEQUENCE_DIR,
+    plugin_library,
+    require_binary,
+    run_env,
+)
 
 __all__ = [
     "JUDGED_FIELDS",
@@ -557,6 +563,9 @@ def _clean(case: Path) -> None:
         elif d.name.startswith("log.") or d.name == "run.json":
             d.unlink()
     shutil.rmtree(case / "constant" / "polyMesh", ignore_errors=True)
+    if (case / "0.orig").is_dir():  # mapped from a coarser level: the case's own start
+        shutil.rmtree(case / "0")
+        (case / "0.orig").rename(case / "0")
 
 
 def _scene_settings(case: Path) -> dict[str, Any]:
@@ -619,8 +628,14 @@ def run_case(
     resume: bool = False,
     clean: bool = False,
     progress: ProgressCallback | None = None,
+    initial_state: Path | None = None,
 ) -> RunResult:
     """Mesh and run ``case``; write ``CASE/run.json``; see the module docstring.
+
+    A case with coarser levels in ``CASE/sequence`` (``[solver] mesh_sequence``) first runs
+    each of them, coarse to fine, each starting from the one before, and then starts from
+    the finest: its latest U and p mapped onto this mesh (``mapFields -consistent``), the
+    case's own 0/ kept as 0.orig. ``initial_state`` names such a case directly.
 
     Returns the result of a run that converged or reached its end time; raises
     :class:`RunError` (after writing run.json) when it failed or hit ``max_time``, and
@@ -713,6 +728,10 @@ def run_case(
                     [*failing[:10], blocks_hint],
                     "checkMesh",
                 )
+        if initial_state is None and not resume and (case / SEQUENCE_DIR).is_dir():
+            initial_state = _run_sequence(case, stages, say, max_time, tol)
+        if initial_state is not None and not resume:
+            _map_initial_state(case, initial_state, stage)
         if np_ > 1:
             _set_decomposition(case, np_)
             stage("decomposePar", ["decomposePar", "-force"] + (["-latestTime"] if resume else []))
@@ -793,6 +812,69 @@ def run_case(
     if status in ("failed", "time-limit"):
         raise RunError("\n".join([final.reason, *final.last_lines]))
     return final
+
+
+def _run_sequence(
+    case: Path,
+    stages: list[dict[str, Any]],
+    say: ProgressCallback,
+    max_time: float | None,
+    tol: float,
+) -> Path | None:
+    """Run the case's coarser levels in order; the last one that ran, to start from."""
+    levels = sorted(
+        (d for d in (case / SEQUENCE_DIR).iterdir() if (d / "system" / "controlDict").is_file()),
+        key=lambda d: _LEVEL_ORDER.get(d.name, len(_LEVEL_ORDER)),
+    )
+    source: Path | None = None
+    for sub in levels:
+        s0 = time.monotonic()
+        record: dict[str, Any] = {
+            "name": f"sequence {sub.name}",
+            "command": f"foam-bulk run {sub} --clean",
+            "log": f"{SEQUENCE_DIR}/{sub.name}/run.json",
+        }
+        stages.append(record)
+
+        def prefixed(p: Progress, level: str = sub.name) -> None:
+            say(replace(p, stage=f"{level} mesh: {p.stage}"))
+
+        try:
+            r = run_case(sub, np=1, max_time=max_time, tolerance=tol, clean=True,
+                         progress=prefixed, initial_state=source)
+            record.update(converged=r.converged, iterations=r.iterations)
+            source = sub
+        except RunError as exc:
+            # a failed level is no start: the next one starts from the one before it
+            record.update(converged=False, reason=str(exc).splitlines()[0])
+        finally:
+            record["wall_time_s"] = round(time.monotonic() - s0, 3)
+    return source
+
+
+#: mesh levels, coarse first (the names make-case gives CASE/sequence/LEVEL)
+_LEVEL_ORDER = {"coarse": 0, "medium": 1, "fine": 2}
+#: the fields mapped from a coarser level: the rest the solver and plug-in compute
+_MAPPED = ("U", "p")
+
+
+def _map_initial_state(case: Path, source: Path, stage: Callable[..., LogState]) -> None:
+    """Map ``source``'s latest U and p onto the case's time 0 (the original kept as 0.orig)."""
+    zero, orig = case / "0", case / "0.orig"
+    if not orig.is_dir():
+        shutil.copytree(zero, orig)
+    else:  # a rerun: start from the case's own initial state again
+        shutil.rmtree(zero)
+        shutil.copytree(orig, zero)
+    before = {f.name for f in zero.iterdir()}
+    stage("mapFields", ["mapFields", str(source), "-consistent", "-sourceTime", "latestTime"])
+    for f in zero.iterdir():
+        if f.name not in before:
+            shutil.rmtree(f) if f.is_dir() else f.unlink()
+    # mapFields maps every field it finds; only U and p are taken over
+    for name in before - set(_MAPPED):
+        if (orig / name).is_file():
+            shutil.copyfile(orig / name, zero / name)
 
 
 def _solve(

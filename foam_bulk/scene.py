@@ -210,6 +210,10 @@ SPEC: dict[str, dict[str, _Key]] = {
         "outer_correctors": _Key("int", "", 1, check=lambda x: x >= 1, expect=">= 1"),
         "processors": _Key("int", "", 1, check=lambda x: x >= 1, expect=">= 1"),
         "divergence_window": _Key("int", "iterations", 100, check=lambda x: x >= 3, expect=">= 3"),
+        "mesh_sequence": _Key(
+            "bool", "", False,
+            doc="converge the coarser mesh levels first and start from their solution",
+        ),
     },
 }
 
@@ -261,6 +265,7 @@ class SolverSettings:
     outer_correctors: int
     processors: int
     divergence_window: int
+    mesh_sequence: bool = False
 
     @property
     def steady(self) -> bool:
@@ -734,6 +739,7 @@ def _solver(
         outer_correctors=values["solver.outer_correctors"],
         processors=values["solver.processors"],
         divergence_window=values["solver.divergence_window"],
+        mesh_sequence=values["solver.mesh_sequence"],
     )
 
 

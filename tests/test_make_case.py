@@ -296,3 +296,23 @@ def test_allrun_and_allclean_work_without_python(tmp_path: Path) -> None:
         ["0", "constant", "system", "debug", "Allrun", "Allclean", "case.foam", "scene.json",
          "material.json"]
     )  # fmt: skip
+
+
+def test_mesh_sequence_writes_every_coarser_level(tmp_path: Path) -> None:
+    text = PAPER.read_text().replace("[solver]\n", "[solver]\nmesh_sequence = true\n", 1)
+    text = text.replace('file = "../example-powder/material.json"',
+                        f'file = "{PAPER.parent.parent / "example-powder" / "material.json"}"')
+    scene = tmp_path / "scene.toml"
+    scene.write_text(text)
+    out = tmp_path / "fine"
+    assert main(["make-case", str(scene), "-o", str(out), "--mesh", "fine", "-q"]) == 0
+    levels = sorted(d.name for d in (out / "sequence").iterdir())
+    assert levels == ["coarse", "medium"]
+    for level in levels:
+        sub = json.loads((out / "sequence" / level / "scene.json").read_text())
+        assert sub["values"]["mesh"]["level"]["value"] == level
+        assert not (out / "sequence" / level / "sequence").exists()
+    # the coarse level has nothing coarser to start from
+    coarse = tmp_path / "coarse"
+    assert main(["make-case", str(scene), "-o", str(coarse), "-q"]) == 0
+    assert not (coarse / "sequence").exists()

@@ -107,3 +107,34 @@ def test_stiffer_limits_than_the_defaults_leave_the_answer(
     change = stiffer.max_vertical_stress_Pa / base.max_vertical_stress_Pa - 1
     assert abs(change) < 0.01, (key, change)
     assert abs(stiffer.plateau_mean_ratio - base.plateau_mean_ratio) < 0.01
+
+
+@pytest.mark.openfoam
+def test_mesh_sequence_starts_the_medium_mesh_from_the_coarse_solution(tmp_path: Path) -> None:
+    """[solver] mesh_sequence: the same answer as a cold start, in fewer iterations."""
+    base = {
+        "wall.type": ("friction", "test"),
+        "wall.friction_angle_deg": (math.degrees(math.atan(0.4)), "test"),
+        "mesh.level": ("medium", "test"),
+    }
+    cold = shaft_agreement(_run_with(tmp_path, "cold", base))
+    coarse = load_scene(PAPER, {**base, "mesh.level": ("coarse", "test")})
+    scene = load_scene(PAPER, {**base, "solver.mesh_sequence": (True, "test")})
+    case = write_case(scene, tmp_path / "sequenced", sequence=[coarse]).case
+    assert (case / "sequence" / "coarse" / "system" / "controlDict").is_file()
+    run_case(case)
+    run = json.loads((case / "run.json").read_text())
+    names = [s["name"] for s in run["stages"]]
+    assert names.index("sequence coarse") < names.index("mapFields") < names.index("simpleFoam")
+    first = next(s for s in run["stages"] if s["name"] == "sequence coarse")
+    assert first["converged"] and run["converged"]
+    # the case's own initial state is kept, and the mapped one is not it
+    assert (case / "0.orig" / "U").read_text() != (case / "0" / "U").read_text()
+    (case / "report").mkdir()
+    save_json(build_report(read_case(case)), case / "report" / "report.json")
+    warm = shaft_agreement(case)
+    assert warm.iterations < 0.9 * cold.iterations, (warm.iterations, cold.iterations)
+    assert warm.max_vertical_stress_Pa == pytest.approx(cold.max_vertical_stress_Pa, rel=1e-3)
+    # --clean starts again from the case's own 0/ (and maps again)
+    run_case(case, clean=True)
+    assert json.loads((case / "run.json").read_text())["converged"]
