@@ -37,7 +37,7 @@ from foam_bulk.material import tan_phi_beta_of_phi_i
 from foam_bulk.openfoam import project_root
 from foam_bulk.report import build_report, read_case, save_json
 from foam_bulk.runner import run_case
-from foam_bulk.scene import load_scene
+from foam_bulk.scene import load_scene, sequence_scenes
 from foam_bulk.silo_check import shaft_agreement, wall_profile_change
 
 PAPER = project_root() / "cases" / "paper-silo" / "scene.toml"
@@ -67,8 +67,10 @@ def one(
     root: Path, name: str, overrides: dict[str, object], max_time: float
 ) -> tuple[str, Path | None]:
     """Make, run and report one case: its table line and the case (None if it failed)."""
-    scene = load_scene(PAPER, {k: (v, "bench") for k, v in overrides.items()})
-    case = write_case(scene, root / name.replace(" ", "-").replace("=", ""), force=True).case
+    over = {k: (v, "bench") for k, v in overrides.items()}
+    scene = load_scene(PAPER, over)
+    case = write_case(scene, root / name.replace(" ", "-").replace("=", ""), force=True,
+                      sequence=sequence_scenes(PAPER, over, scene)).case
     start = time.perf_counter()
     try:
         run_case(case, max_time=max_time)

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from foam_bulk.casewriter import write_case
-from foam_bulk.scene import LEVELS, load_scene
+from foam_bulk.scene import LEVELS, load_scene, sequence_scenes
 
 __all__ = ["add_arguments", "run"]
 
@@ -51,12 +51,7 @@ def run(args: argparse.Namespace) -> int:
         if value is not None:
             overrides[key] = (value, f"command line {flag}")
     scene = load_scene(args.scene, overrides)
-    coarser = []
-    if scene.solver.mesh_sequence:
-        # the same scene on every coarser level, converged first by foam-bulk run
-        for level in list(LEVELS)[: list(LEVELS).index(scene.mesh_level)]:
-            source = f"[solver] mesh_sequence (of the {scene.mesh_level} mesh)"
-            coarser.append(load_scene(args.scene, {**overrides, "mesh.level": (level, source)}))
+    coarser = sequence_scenes(args.scene, overrides, scene)
     summary = write_case(scene, args.output, force=args.force, sequence=coarser)
     if args.quiet:
         return 0

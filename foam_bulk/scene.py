@@ -58,6 +58,7 @@ __all__ = [
     "SolverSettings",
     "load_scene",
     "pe_range",
+    "sequence_scenes",
 ]
 
 #: mesh level -> cells across the shaft (axis to wall); each level doubles both directions
@@ -875,3 +876,19 @@ def load_scene(path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None
         active=active,
         notes=notes,
     )
+
+
+def sequence_scenes(
+    path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None, scene: Scene
+) -> list[Scene]:
+    """The scene on every mesh level coarser than its own, coarse first, when its
+    ``[solver] mesh_sequence`` asks for them (else none): what the case writer puts into
+    CASE/sequence for ``foam-bulk run`` to converge first."""
+    if not scene.solver.mesh_sequence:
+        return []
+    levels = list(LEVELS)
+    source = f"[solver] mesh_sequence (of the {scene.mesh_level} mesh)"
+    return [
+        load_scene(path, {**(overrides or {}), "mesh.level": (level, source)})
+        for level in levels[: levels.index(scene.mesh_level)]
+    ]
