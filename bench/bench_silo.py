@@ -170,7 +170,9 @@ def sensitivity(levels: list[str], max_time: float, extra: dict[str, object]) ->
 
 
 def _number(text: str) -> object:
-    """A --set value: int, float or the text itself."""
+    """A --set value: true/false, int, float or the text itself."""
+    if text.lower() in ("true", "false"):
+        return text.lower() == "true"
     for kind in (int, float):
         try:
             return kind(text)
