@@ -87,7 +87,7 @@ from foam_bulk.material import (
 )
 from foam_bulk.richardson import GridConvergence, grid_convergence
 from foam_bulk.runner import Progress, results_present, run_case
-from foam_bulk.scene import LEVELS, SPEC, Scene, load_scene
+from foam_bulk.scene import LEVELS, SPEC, Scene, load_scene, sequence_scenes
 
 __all__ = [
     "CLASSES",
@@ -672,16 +672,19 @@ class _Context:
             self._save(res, fp, rec_path)
             self._finish(res, index, total, "done")
             return res
-        res = self._run_scene(spec, scene, case)
+        res = self._run_scene(spec, scene, case, self.overrides(spec, material))
         res.extra["study_wall_time_s"] = round(time.monotonic() - t0, 3)
         self._save(res, fp, rec_path)
         self._finish(res, index, total, "done")
         return res
 
-    def _run_scene(self, spec: CaseSpec, scene: Scene, case: Path) -> CaseResult:
+    def _run_scene(self, spec: CaseSpec, scene: Scene, case: Path,
+                   overrides: dict[str, tuple[Any, str]]) -> CaseResult:
         from foam_bulk.report import build_report, read_case, save_json
 
-        write_case(scene, case, force=case.exists())
+        # [solver] mesh_sequence: the coarser levels too (their runs count in the case's time)
+        write_case(scene, case, force=case.exists(),
+                   sequence=sequence_scenes(self.scene_path, overrides, scene))
         name = spec.name
 
         def on_progress(p: Progress) -> None:
