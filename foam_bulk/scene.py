@@ -212,7 +212,7 @@ SPEC: dict[str, dict[str, _Key]] = {
         "processors": _Key("int", "", 1, check=lambda x: x >= 1, expect=">= 1"),
         "divergence_window": _Key("int", "iterations", 100, check=lambda x: x >= 3, expect=">= 3"),
         "mesh_sequence": _Key(
-            "bool", "", False,
+            "bool", "", True,
             doc="converge the coarser mesh levels first and start from their solution",
         ),
     },

@@ -316,3 +316,9 @@ def test_mesh_sequence_writes_every_coarser_level(tmp_path: Path) -> None:
     coarse = tmp_path / "coarse"
     assert main(["make-case", str(scene), "-o", str(coarse), "-q"]) == 0
     assert not (coarse / "sequence").exists()
+    # it is the default; mesh_sequence = false writes the case alone
+    assert load_scene(PAPER).solver.mesh_sequence
+    scene.write_text(text.replace("mesh_sequence = true", "mesh_sequence = false"))
+    alone = tmp_path / "alone"
+    assert main(["make-case", str(scene), "-o", str(alone), "--mesh", "fine", "-q"]) == 0
+    assert not (alone / "sequence").exists()
