@@ -15,7 +15,9 @@ band). One coarse case with a free outlet (p = 0) shows the creeping state.
 defaults and prints each answer's change from the defaults' on the same mesh.
 
 Run: ``make bench-silo`` (about 25 minutes on 2 cores; ``--levels coarse,medium`` for
-less); ``--set model.nu_relax=0.6`` changes a setting of every case.
+less); ``--set model.nu_relax=0.6`` changes a setting of every case
+(``--set solver.mesh_sequence=false`` for cold starts; the wall time of a sequenced case
+includes its coarser levels, its iterations are the finest level's).
 """
 
 from __future__ import annotations
