@@ -34,13 +34,14 @@ from pathlib import Path
 import numpy as np
 
 from foam_bulk.casewriter import write_case
-from foam_bulk.errors import FoamBulkError, RunError
+from foam_bulk.errors import FoamBulkError, RunError, StudyError
 from foam_bulk.material import tan_phi_beta_of_phi_i
 from foam_bulk.openfoam import project_root
 from foam_bulk.report import build_report, read_case, save_json
 from foam_bulk.runner import run_case
 from foam_bulk.scene import load_scene, sequence_scenes
 from foam_bulk.silo_check import shaft_agreement, wall_profile_change
+from foam_bulk.study import parse_set
 
 PAPER = project_root() / "cases" / "paper-silo" / "scene.toml"
 EXAMPLE = project_root() / "cases" / "example-powder" / "material.json"
@@ -171,18 +172,6 @@ def sensitivity(levels: list[str], max_time: float, extra: dict[str, object]) ->
     return 0
 
 
-def _number(text: str) -> object:
-    """A --set value: true/false, int, float or the text itself."""
-    if text.lower() in ("true", "false"):
-        return text.lower() == "true"
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            continue
-    return text
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--levels", default="coarse,medium,fine")
@@ -206,10 +195,11 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     extra: dict[str, object] = {}
     for item in args.set:
-        key, sep, value = item.partition("=")
-        if not sep:
-            parser.error(f"--set {item}: expected KEY=VALUE, e.g. model.nu_relax=0.6")
-        extra[key] = _number(value)
+        try:
+            key, value = parse_set(item)  # typed and checked as the scene key
+        except StudyError as exc:
+            parser.error(str(exc).splitlines()[0])
+        extra[key] = value
     if extra:
         print("  with " + ", ".join(f"{k} = {v}" for k, v in extra.items()))
     if args.sensitivity:

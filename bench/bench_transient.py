@@ -27,7 +27,7 @@ from foam_bulk.casewriter import write_case
 from foam_bulk.errors import RunError
 from foam_bulk.openfoam import project_root
 from foam_bulk.report import build_report, read_case, save_json
-from foam_bulk.runner import run_case
+from foam_bulk.runner import results_present, run_case
 from foam_bulk.scene import load_scene
 from foam_bulk.silo_check import shaft_agreement
 
@@ -59,7 +59,7 @@ def transient(root: Path, level: str, source: Path, factor: float, steps: int,
         "solver.write_interval": (steps * dt, "bench"),
     }
     case = write_case(load_scene(PAPER, over), root / f"dt-x{factor:g}", force=True).case
-    latest = max((d for d in source.iterdir() if _is_time(d.name)), key=lambda d: float(d.name))
+    latest = source / f"{results_present(source)[-1]:g}"
     for name in ("U", "p"):
         shutil.copyfile(latest / name, case / "0" / name)
     start = time.perf_counter()
@@ -67,28 +67,13 @@ def transient(root: Path, level: str, source: Path, factor: float, steps: int,
         result = run_case(case)
     except RunError as exc:
         reason = str(exc).splitlines()[0]
-        run = (case / "run.json").read_text() if (case / "run.json").is_file() else ""
-        done = _iterations(run)
+        done = int(json.loads((case / "run.json").read_text())["iterations"])
         return f"blew up: {reason[:60]}", done, None, time.perf_counter() - start
     wall = time.perf_counter() - start
     (case / "report").mkdir(exist_ok=True)
     save_json(build_report(read_case(case)), case / "report" / "report.json")
     value = shaft_agreement(case).max_vertical_stress_Pa
     return "finite", result.iterations, value, wall
-
-
-def _is_time(name: str) -> bool:
-    try:
-        return float(name) > 0
-    except ValueError:
-        return False
-
-
-def _iterations(run_json: str) -> int:
-    try:
-        return int(json.loads(run_json)["iterations"])
-    except (ValueError, KeyError, TypeError):
-        return 0
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -54,6 +54,7 @@ from foam_bulk.openfoam import (
     require_binary,
     run_env,
 )
+from foam_bulk.scene import LEVELS
 
 __all__ = [
     "JUDGED_FIELDS",
@@ -853,7 +854,7 @@ def _run_sequence(
 
 
 #: mesh levels, coarse first (the names make-case gives CASE/sequence/LEVEL)
-_LEVEL_ORDER = {"coarse": 0, "medium": 1, "fine": 2}
+_LEVEL_ORDER = {name: i for i, name in enumerate(LEVELS)}
 #: the fields mapped from a coarser level: the rest the solver and plug-in compute
 _MAPPED = ("U", "p")
 

@@ -30,18 +30,25 @@ from foam_bulk.silo_check import shaft_agreement
 PAPER = project_root() / "cases" / "paper-silo" / "scene.toml"
 
 
-@pytest.fixture(scope="module")
-def discharged(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    root = tmp_path_factory.mktemp("silo")
-    overrides = {
-        "wall.type": ("friction", "test"),
-        "wall.friction_angle_deg": (math.degrees(math.atan(0.4)), "test"),
-    }
-    case = write_case(load_scene(PAPER, overrides), root / "paper-silo").case
+#: the paper silo's friction wall, tan(phi_w) = 0.4
+FRICTION: dict[str, tuple[object, str]] = {
+    "wall.type": ("friction", "test"),
+    "wall.friction_angle_deg": (math.degrees(math.atan(0.4)), "test"),
+}
+
+
+def _run_with(root: Path, name: str, overrides: dict[str, tuple[object, str]]) -> Path:
+    """make-case, run and report one scene of the paper silo."""
+    case = write_case(load_scene(PAPER, overrides), root / name).case
     run_case(case)
     (case / "report").mkdir(exist_ok=True)
     save_json(build_report(read_case(case)), case / "report" / "report.json")
     return case
+
+
+@pytest.fixture(scope="module")
+def discharged(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return _run_with(tmp_path_factory.mktemp("silo"), "paper-silo", FRICTION)
 
 
 @pytest.mark.openfoam
@@ -78,14 +85,6 @@ def test_shaft_agrees_with_model_consistent_janssen(discharged: Path) -> None:
     assert a.switch_stress_peak_Pa > 1.3 * janssen
 
 
-def _run_with(root: Path, name: str, overrides: dict[str, tuple[object, str]]) -> Path:
-    case = write_case(load_scene(PAPER, overrides), root / name).case
-    run_case(case)
-    (case / "report").mkdir(exist_ok=True)
-    save_json(build_report(read_case(case)), case / "report" / "report.json")
-    return case
-
-
 @pytest.mark.openfoam
 @pytest.mark.parametrize(
     ("key", "factor"), [("model.nu_max", 3.0), ("model.gamma_dot_min", 0.1)]
@@ -96,11 +95,7 @@ def test_stiffer_limits_than_the_defaults_leave_the_answer(
     """nuMax 3x larger, or gammaDotMin 10x smaller, than the defaults: < 1 % change."""
     scene = load_scene(PAPER)
     default = scene.model.nu_max if key == "model.nu_max" else scene.model.gamma_dot_min
-    overrides = {
-        "wall.type": ("friction", "test"),
-        "wall.friction_angle_deg": (math.degrees(math.atan(0.4)), "test"),
-        key: (default * factor, "test"),
-    }
+    overrides = {**FRICTION, key: (default * factor, "test")}
     stiffer = shaft_agreement(_run_with(tmp_path, "stiffer", overrides))
     base = shaft_agreement(discharged)
     assert stiffer.converged
@@ -112,11 +107,7 @@ def test_stiffer_limits_than_the_defaults_leave_the_answer(
 @pytest.mark.openfoam
 def test_mesh_sequence_starts_the_medium_mesh_from_the_coarse_solution(tmp_path: Path) -> None:
     """[solver] mesh_sequence: the same answer as a cold start, in fewer iterations."""
-    base = {
-        "wall.type": ("friction", "test"),
-        "wall.friction_angle_deg": (math.degrees(math.atan(0.4)), "test"),
-        "mesh.level": ("medium", "test"),
-    }
+    base = {**FRICTION, "mesh.level": ("medium", "test")}
     cold = shaft_agreement(_run_with(tmp_path, "cold", base))
     coarse = load_scene(PAPER, {**base, "mesh.level": ("coarse", "test")})
     scene = load_scene(PAPER, {**base, "solver.mesh_sequence": (True, "test")})
