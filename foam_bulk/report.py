@@ -73,6 +73,10 @@ __all__ = [
 ]
 
 SCHEMA = "foam-bulk/report/1"
+#: height of the switch zone above the shaft-hopper transition, in shaft diameters: there
+#: the hopper's passive state disturbs the shaft's (issue 5: up to +7 % on the section's
+#: vertical stress at phi_i = 40 deg), so Janssen is compared above it as well
+SWITCH_ZONE_DIAMETERS = 0.25
 BEVERLOO_C = 0.58
 BEVERLOO_K = 1.5
 #: Beverloo's correlation was fitted to particles larger than this [m]
@@ -827,6 +831,15 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
     i_max = int(np.argmax(np.where(in_shaft, bands["vertical_stress_Pa"], -np.inf)))
     max_shaft = float(bands["vertical_stress_Pa"][i_max])
     ratio = max_shaft / mc_max if mc_max else None
+    # the same above the switch zone (SWITCH_ZONE_DIAMETERS D above the transition), where
+    # the hopper no longer disturbs the Janssen state; against Janssen at that depth
+    above = in_shaft & (bands["z_min"] >= z_t + SWITCH_ZONE_DIAMETERS * silo.diameter - 1e-9)
+    i_above = int(np.argmax(np.where(above, bands["vertical_stress_Pa"], -np.inf)))
+    max_above = float(bands["vertical_stress_Pa"][i_above]) if above.any() else None
+    mc_above = None
+    if max_above is not None and wall_law is not None:
+        mc_above = shaft_stress(h_s - float(bands["height_m"][i_above]) + z_t, rho_b, a_u,
+                                wall_law)
 
     # the wall
     zw, sn, tw = (wall_faces["height_m"], wall_faces["normal_stress_Pa"],
@@ -871,6 +884,11 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
         "max_shaft_vertical_stress_height_m": float(bands["height_m"][i_max]),
         "janssen_model_consistent_max_vertical_stress_Pa": mc_max,
         "ratio_to_janssen": ratio,
+        "max_shaft_vertical_stress_above_switch_Pa": max_above,
+        "max_shaft_vertical_stress_above_switch_height_m": float(bands["height_m"][i_above])
+        if max_above is not None else None,
+        "ratio_to_janssen_above_switch": max_above / mc_above
+        if max_above is not None and mc_above else None,
         "janssen_en1991_max_vertical_stress_Pa": float(en_t.p_vf[0]) if en_t else None,
         # share of the shaft's weight the wall carries: 1 - sigma_v(bottom)/(rho_b g h_s)
         "wall_carried_weight_fraction": 1.0 - max_shaft / (rho_b * GRAVITY * h_s),
@@ -950,6 +968,8 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
         "inflow_rate_kg_s": "kg/s (full silo, through the top)",
         "beverloo_mass_flow_rate_kg_s": "kg/s",
         "ratio_to_janssen": "-",
+        "ratio_to_janssen_above_switch": "- (the largest shaft stress at least "
+        f"{SWITCH_ZONE_DIAMETERS:g} D above the transition over Janssen at its depth)",
         "wall_carried_weight_fraction": "- (1 - largest shaft stress / (rho_b g h_s))",
         "janssen_wall_carried_weight_fraction": "-",
         "shaft_wall_friction_mobilised": "- (median over the shaft's wall faces of tau_w / "
@@ -1000,6 +1020,13 @@ def verdict(rep: Report) -> list[str]:
             f"model-consistent Janssen value {_kpa(mc)} ({dev:+.1f} %, {within} 5 %); "
             f"the wall carries {100 * n['wall_carried_weight_fraction']:.0f} % of the shaft's "
             f"weight, Janssen {100 * n['janssen_wall_carried_weight_fraction']:.0f} %.")
+    above = n.get("ratio_to_janssen_above_switch")
+    if ratio is not None and above is not None and abs(above - ratio) > 0.01:
+        out.append(
+            f"That largest value lies in the switch zone ({SWITCH_ZONE_DIAMETERS:g} D above "
+            f"the transition), where the hopper disturbs the shaft; above the zone the largest "
+            f"is {_kpa(n['max_shaft_vertical_stress_above_switch_Pa'])}, {above:.3g} times "
+            "Janssen at its depth.")
     mob = n.get("shaft_wall_friction_mobilised")
     if mob is not None:
         state = "at yield" if abs(mob - 1) <= 0.05 else ("below yield" if mob < 1 else

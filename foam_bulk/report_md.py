@@ -53,6 +53,9 @@ def markdown(rep: Report, images: list[Path]) -> str:
         ("Janssen, model-consistent (K = 1, cohesion included), at the transition",
          _num(n["janssen_model_consistent_max_vertical_stress_Pa"], kpa, "kPa")),
         ("ratio to Janssen", _num(n["ratio_to_janssen"], digits=3)),
+        ("the same above the switch zone (D/4 above the transition), at its depth",
+         f"{_num(n.get('max_shaft_vertical_stress_above_switch_Pa'), kpa, 'kPa')}, ratio "
+         f"{_num(n.get('ratio_to_janssen_above_switch'), digits=3)}"),
         ("share of the shaft's weight carried by the wall (Janssen)",
          f"{_num(n['wall_carried_weight_fraction'], 100, '%', 3)} "
          f"({_num(n['janssen_wall_carried_weight_fraction'], 100, '%', 3)})"),

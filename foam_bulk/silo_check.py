@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from foam_bulk.errors import ReportError
+from foam_bulk.report import SWITCH_ZONE_DIAMETERS
 
 __all__ = [
     "ShaftAgreement",
@@ -36,8 +37,8 @@ __all__ = [
 
 #: half-width of the band about the shaft-hopper transition over which the switch stress
 #: is averaged, in shaft diameters: a length fixed in metres, so that it converges with the
-#: mesh where the peak at the corner does not
-SWITCH_BAND_DIAMETERS = 0.25
+#: mesh where the peak at the corner does not (the report's switch zone)
+SWITCH_BAND_DIAMETERS = SWITCH_ZONE_DIAMETERS
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,7 @@ class ShaftAgreement:
     max_vertical_stress_Pa: float
     janssen_max_vertical_stress_Pa: float
     ratio_max: float  # largest shaft value over Janssen at the transition
+    ratio_above_switch: float | None  # the same above the switch zone, Janssen at its depth
     plateau_worst_deviation: float  # largest |sigma/sigma_J - 1| away from the ends
     plateau_mean_ratio: float  # mean sigma/sigma_J away from the ends
     switch_stress_peak_Pa: float
@@ -180,6 +182,8 @@ def shaft_agreement(case: Path | str) -> ShaftAgreement:
         max_vertical_stress_Pa=float(report["max_shaft_vertical_stress_Pa"]),
         janssen_max_vertical_stress_Pa=float(report["janssen_model_consistent_max_vertical_stress_Pa"]),
         ratio_max=float(report["ratio_to_janssen"]),
+        ratio_above_switch=None if report.get("ratio_to_janssen_above_switch") is None
+        else float(report["ratio_to_janssen_above_switch"]),
         plateau_worst_deviation=float(np.abs(ratio - 1).max()),
         plateau_mean_ratio=float(ratio.mean()),
         switch_stress_peak_Pa=float(report["switch_stress_peak_Pa"]),

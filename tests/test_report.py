@@ -128,6 +128,19 @@ def test_report_json_keys_and_units(paper_case: Path, paper_report: dict[str, An
     sec = rep["profiles"]["section"]
     shaft = np.array(sec["band_bottom_m"]) >= rep["transition_height_m"] - 1e-9
     assert max(np.array(sec["vertical_stress_Pa"])[shaft]) == rep["max_shaft_vertical_stress_Pa"]
+    # above the switch zone (D/4 = 0.25 m): the largest there, over Janssen at its depth
+    clear = np.array(sec["band_bottom_m"]) >= rep["transition_height_m"] + 0.25 - 1e-9
+    top = max(np.array(sec["vertical_stress_Pa"])[clear])
+    assert rep["max_shaft_vertical_stress_above_switch_Pa"] == top
+    assert top <= rep["max_shaft_vertical_stress_Pa"]
+    z_above = rep["max_shaft_vertical_stress_above_switch_height_m"]
+    assert z_above >= rep["transition_height_m"] + 0.25
+    depth = rep["shaft_height_m"] + rep["transition_height_m"] - z_above
+    wall_law = rep["janssen_model_consistent"]
+    slope, a_u = wall_law["wall_slope"], wall_law["hydraulic_ratio_m"]
+    at_depth = (rho * 9.81 * a_u - wall_law["wall_cohesion_Pa"]) / slope * (
+        1 - np.exp(-slope * depth / a_u))
+    assert rep["ratio_to_janssen_above_switch"] == pytest.approx(top / at_depth, rel=1e-9)
     assert np.all(np.diff(sec["height_m"]) > 0) and len(sec["height_m"]) == 60
     wall = rep["profiles"]["wall"]
     assert len(wall["height_m"]) == 60 and set(wall["part"]) == {"shaft", "hopper"}

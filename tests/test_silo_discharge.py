@@ -78,6 +78,8 @@ def test_shaft_agrees_with_model_consistent_janssen(discharged: Path) -> None:
     # the largest section-averaged vertical stress of the shaft (it lies just above the
     # transition, where the switch begins) within 5 %
     assert abs(a.ratio_max - 1) < 0.05, a
+    # above the switch zone (D/4 above the transition) against Janssen at its depth: 2 %
+    assert a.ratio_above_switch is not None and abs(a.ratio_above_switch - 1) < 0.02, a
     # and the Janssen profile itself along the shaft, away from its ends, within 3 %
     assert a.plateau_worst_deviation < 0.03, a
     assert abs(a.plateau_mean_ratio - 1) < 0.01, a
