@@ -6,11 +6,14 @@ For the example powder with its internal friction changed to phi_i = 20, 30 and 
 the powder: tan(phi_w) = 0.8 tan(phi_beta)/sqrt(3)) and the feeder outlet, and the
 30 deg powder also on a no-slip wall, every case goes through make-case, run and report
 (as `foam-bulk` does) and the table prints the shaft's largest section-averaged vertical
-stress, its ratio to the model-consistent Janssen value, the mean ratio along the shaft
-away from its ends (foam_bulk.silo_check), the switch-stress peak and its mean over
-the band D/4 either side of the transition, the iterations and the wall time; after each
+stress, its ratio to the model-consistent Janssen value and the same above the switch
+zone (D/4 above the transition, Janssen at that depth), the mean ratio along the shaft
+away from its ends (foam_bulk.silo_check), the switch-stress peak and its mean over the
+band D/4 either side of the transition, the iterations and the wall time; after each
 powder, the wall profiles' change from one mesh level to the next (shaft, hopper, switch
-band). One coarse case with a free outlet (p = 0) shows the creeping state.
+band) and, when all three levels converged, Richardson extrapolation of the largest
+stress and the switch band (foam_bulk.richardson). One coarse case with a free outlet
+(p = 0) shows the creeping state. ``--keep DIR`` keeps the cases.
 ``--sensitivity`` instead runs the paper scene at nuMax and gammaDotMin about the
 defaults and prints each answer's change from the defaults' on the same mesh.
 
@@ -38,6 +41,7 @@ from foam_bulk.errors import FoamBulkError, RunError, StudyError
 from foam_bulk.material import tan_phi_beta_of_phi_i
 from foam_bulk.openfoam import project_root
 from foam_bulk.report import build_report, read_case, save_json
+from foam_bulk.richardson import grid_convergence
 from foam_bulk.runner import run_case
 from foam_bulk.scene import load_scene, sequence_scenes
 from foam_bulk.silo_check import shaft_agreement, wall_profile_change
@@ -61,9 +65,13 @@ def material_variant(dest: Path, phi_i_deg: float, cohesionless: bool) -> tuple[
 
 HEADER = (
     f"  {'case':34s} {'cells':>6s} {'conv':>5s} {'max sv Pa':>9s} {'Janssen':>9s}"
-    f" {'ratio':>6s} {'shaft':>6s} {'switch Pa':>9s} {'band Pa':>8s} {'iters':>6s}"
+    f" {'ratio':>6s} {'above':>6s} {'shaft':>6s} {'switch Pa':>9s} {'band Pa':>8s} {'iters':>6s}"
     f" {'wall s':>7s}"
 )
+
+
+def _ratio(value: float | None) -> str:
+    return f"{value:6.3f}" if value is not None else f"{'-':>6s}"
 
 
 def one(
@@ -90,7 +98,8 @@ def one(
     line = (
         f"  {name:34s} {a.cells:6d} {'yes' if a.converged else 'no':>5s}"
         f" {a.max_vertical_stress_Pa:9.1f} {a.janssen_max_vertical_stress_Pa:9.1f}"
-        f" {a.ratio_max:6.3f} {a.plateau_mean_ratio:6.3f} {a.switch_stress_peak_Pa:9.1f}"
+        f" {a.ratio_max:6.3f} {_ratio(a.ratio_above_switch)} {a.plateau_mean_ratio:6.3f}"
+        f" {a.switch_stress_peak_Pa:9.1f}"
         f" {a.switch_stress_band_Pa:8.1f} {a.iterations:6d} {wall:7.1f}"
     )
     return line, case
@@ -108,6 +117,29 @@ def mesh_changes(cases: dict[str, Path]) -> str:
             f" switch band {c.switch_band:+.1%}"
         )
     return "    wall change " + ("; ".join(parts) if parts else "(one level only)")
+
+
+def richardson_line(cases: dict[str, Path]) -> str | None:
+    """Richardson extrapolation (foam_bulk.richardson) of the largest shaft stress and the
+    switch band from the three levels, or None unless all three converged."""
+    runs = [shaft_agreement(cases[lv]) for lv in ("coarse", "medium", "fine") if lv in cases]
+    if len(runs) != 3 or not all(a.converged for a in runs):
+        return None
+    cells = [a.cells for a in runs]
+    parts = []
+    quantities = [("max sv", [a.max_vertical_stress_Pa for a in runs], "Pa")]
+    above = [a.ratio_above_switch for a in runs]
+    if all(r is not None for r in above):
+        quantities.append(("ratio above switch", [float(r or 0.0) for r in above], ""))
+    quantities.append(("switch band", [a.switch_stress_band_Pa for a in runs], "Pa"))
+    for name, values, unit in quantities:
+        g = grid_convergence(values, cells)
+        if g.extrapolated is None or g.order is None or g.gci_fine is None:
+            parts.append(f"{name}: {g.convergence}")
+        else:
+            parts.append(f"{name}: order {g.order:.2f}, extrapolated {g.extrapolated:.4g}"
+                         f"{' ' + unit if unit else ''}, fine GCI {g.gci_fine:.1%}")
+    return "    Richardson " + "; ".join(parts)
 
 
 def plot_levels(cases: dict[str, Path], path: Path, title: str) -> None:
@@ -183,6 +215,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--plots", type=Path, default=None, metavar="DIR",
                         help="write each powder's profiles on every mesh level as a PNG")
+    parser.add_argument("--keep", type=Path, default=None, metavar="DIR",
+                        help="write the cases into DIR and keep them (default: a temporary one)")
     parser.add_argument("--only", default="", metavar="TEXT",
                         help="only the powders whose label contains TEXT, e.g. 'phi_i 30 fr'")
     parser.add_argument(
@@ -208,7 +242,8 @@ def main(argv: list[str] | None = None) -> int:
     print("bench-silo: paper silo (D 1 m, H 7 m, hopper 20 deg, outlet 0.3 m), feeder outlet")
     print(HEADER)
     with tempfile.TemporaryDirectory(prefix="bench-silo-") as tmp:
-        root = Path(tmp)
+        root = Path(tmp) if args.keep is None else args.keep
+        root.mkdir(parents=True, exist_ok=True)
         series: list[tuple[str, dict[str, object]]] = []
         for phi, c0 in [(30.0, False), (20.0, False), (40.0, False), (30.0, True)]:
             material, tb = material_variant(root, phi, c0)
@@ -232,6 +267,9 @@ def main(argv: list[str] | None = None) -> int:
                 if case is not None:
                     cases[level] = case
             print(mesh_changes(cases), flush=True)
+            extrapolated = richardson_line(cases)
+            if extrapolated is not None:
+                print(extrapolated, flush=True)
             if args.plots is not None and cases:
                 png = args.plots / f"{label.replace(' ', '-').replace('=', '')}.png"
                 plot_levels(cases, png, f"paper silo, {label}: every mesh level")
