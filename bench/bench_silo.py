@@ -15,7 +15,8 @@ band) and, when all three levels converged, Richardson extrapolation of the larg
 stress and the switch band (foam_bulk.richardson). One coarse case with a free outlet
 (p = 0) shows the creeping state. ``--keep DIR`` keeps the cases.
 ``--sensitivity`` instead runs the paper scene at nuMax and gammaDotMin about the
-defaults and prints each answer's change from the defaults' on the same mesh.
+defaults and at 10 and 100 times the default eta, and prints each answer's change from
+the defaults' on the same mesh (the largest shaft stress and the wall profiles).
 
 Run: ``make bench-silo`` (about 25 minutes on 2 cores; ``--levels coarse,medium`` for
 less); ``--set model.nu_relax=0.6`` changes a setting of every case
@@ -178,28 +179,36 @@ def plot_levels(cases: dict[str, Path], path: Path, title: str) -> None:
     fig.savefig(path, dpi=110)
 
 
-def sensitivity(levels: list[str], max_time: float, extra: dict[str, object]) -> int:
-    """The answer's change with nuMax and gammaDotMin a factor 3 and 10 about the defaults."""
+def sensitivity(levels: list[str], max_time: float, extra: dict[str, object],
+                root_dir: Path | None = None) -> int:
+    """The answer's change with nuMax and gammaDotMin a factor 3 and 10 about the defaults,
+    and with eta 10 and 100 times the default's: the largest shaft stress and the wall
+    profiles (shaft, hopper: relative L2) against the defaults' on the same mesh."""
     defaults = load_scene(PAPER).model
-    nu0, g0 = defaults.nu_max, defaults.gamma_dot_min
+    nu0, g0, eta0 = defaults.nu_max, defaults.gamma_dot_min, defaults.eta
     print("bench-silo --sensitivity: paper silo, example powder, friction wall, feeder")
-    print(f"  defaults: nuMax {nu0:g} m2/s, gammaDotMin {g0:g} 1/s")
-    print(HEADER)
+    print(f"  defaults: nuMax {nu0:g} m2/s, gammaDotMin {g0:g} 1/s, eta {eta0:g} Pa s")
+    print(HEADER + "  max sv   shaft sn  hopper sn tau_w")
     settings: list[tuple[str, float]] = [("model.nu_max", nu0)]
     settings += [("model.nu_max", nu0 * f) for f in (0.1, 0.3, 3.0)]
     settings += [("model.gamma_dot_min", g0 * f) for f in (0.1, 10.0)]
+    settings += [("model.eta", eta0 * f) for f in (10.0, 100.0)]
     with tempfile.TemporaryDirectory(prefix="bench-silo-") as tmp:
-        root = Path(tmp)
+        root = Path(tmp) if root_dir is None else root_dir
+        root.mkdir(parents=True, exist_ok=True)
         for level in levels:
-            base: float | None = None
+            base: tuple[float, Path] | None = None
             for key, value in settings:
                 name = f"{key.split('.')[1]} {value:g} {level}"
                 line, case = one(root, name, {**extra, key: value, "mesh.level": level},
                                  max_time)
                 if case is not None:
                     a = shaft_agreement(case)
-                    base = a.max_vertical_stress_Pa if base is None else base
-                    line += f" {a.max_vertical_stress_Pa / base - 1:+7.2%}"
+                    base = (a.max_vertical_stress_Pa, case) if base is None else base
+                    c = wall_profile_change(case, base[1])
+                    line += (f" {a.max_vertical_stress_Pa / base[0] - 1:+7.2%}"
+                             f" {c.shaft_normal:8.2%} {c.hopper_normal:8.2%}"
+                             f" {c.hopper_shear:6.2%}")
                 print(line, flush=True)
     return 0
 
@@ -237,7 +246,7 @@ def main(argv: list[str] | None = None) -> int:
     if extra:
         print("  with " + ", ".join(f"{k} = {v}" for k, v in extra.items()))
     if args.sensitivity:
-        return sensitivity(args.levels.split(","), args.max_time, extra)
+        return sensitivity(args.levels.split(","), args.max_time, extra, args.keep)
     levels = args.levels.split(",")
     print("bench-silo: paper silo (D 1 m, H 7 m, hopper 20 deg, outlet 0.3 m), feeder outlet")
     print(HEADER)
