@@ -18,7 +18,7 @@ A scene is a TOML file (``cases/<name>/scene.toml``)::
     # cells_radial, cells_shaft, cells_hopper, wall_grading, outlet_grading, wedge_angle_deg
 
     [model]                         # the plug-in's numerics
-    # state, cap, eta, nu_max, gamma_dot_min, p_min, nu_relax, write_fields
+    # state, cap, eta, nu_max, gamma_dot_min, p_min, nu_relax, write_fields, length_scale
 
     [wall]
     type = "noSlip"
@@ -155,6 +155,7 @@ SPEC: dict[str, dict[str, _Key]] = {
         "gamma_dot_min": _Key("float", "1/s", 1e-4, check=_pos, expect="> 0"),
         "p_min": _Key("float", "Pa", 0.0, check=_nonneg, expect=">= 0"),
         "nu_relax": _Key("float", "-", 0.3, check=lambda x: 0 < x <= 1, expect="in (0, 1]"),
+        "length_scale": _Key("float", "m", 0.0, check=_nonneg, expect=">= 0"),
         "write_fields": _Key("bool", "", True),
     },
     "wall": {
@@ -231,6 +232,7 @@ class ModelSettings:
     p_min: float  # Pa
     nu_relax: float
     write_fields: bool
+    length_scale: float = 0.0  # m: the strain rate smoothed over it (plug-in lengthScale)
 
 
 @dataclass(frozen=True)
@@ -808,6 +810,7 @@ def load_scene(path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None
         p_min=values["model.p_min"],
         nu_relax=values["model.nu_relax"],
         write_fields=values["model.write_fields"],
+        length_scale=values["model.length_scale"],
     )
     solver = _solver(notes, values, records, silo, mesh, model.nu_max)
     if (rng := pe_range(material)) is not None:

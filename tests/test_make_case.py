@@ -28,7 +28,8 @@ EXAMPLE = project_root() / "cases" / "example-powder" / "material.json"
 #: the plug-in's interface, exactly (src/DruckerPragerCapViscosity)
 COEFFS = [
     "rhoB", "tanPhiBeta", "d0", "md", "state", "rhoB0", "rhoS", "Gamma", "p0", "cap",
-    "R0", "GammaR", "eta", "nuMax", "gammaDotMin", "pMin", "nuRelax", "writeFields",
+    "R0", "GammaR", "eta", "nuMax", "gammaDotMin", "pMin", "nuRelax", "lengthScale",
+    "writeFields",
 ]  # fmt: skip
 
 #: a differently shaped silo: a flat-bottomed slot silo
@@ -101,6 +102,7 @@ def test_transport_properties_are_the_plugin_interface(paper_case: Path) -> None
     assert tp["DruckerPragerCapCoeffs"]["eta"] == 10.0
     assert tp["DruckerPragerCapCoeffs"]["nuMax"] == 30000.0
     assert tp["DruckerPragerCapCoeffs"]["nuRelax"] == 0.3
+    assert tp["DruckerPragerCapCoeffs"]["lengthScale"] == 0  # eq 2's local strain rate
 
 
 def test_control_dict(paper_case: Path) -> None:

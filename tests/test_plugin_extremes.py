@@ -166,6 +166,38 @@ def test_fields_finite_bounded_and_as_eqs_2_to_7(tmp_path: Path, name: str) -> N
         assert np.all(q0[p_pa > 10 * end] == 0)
 
 
+def helmholtz_smoothed(g: np.ndarray, length: float, dy: float) -> np.ndarray:
+    """s - l^2 s'' = g on the cells, zero gradient at both walls (the FV equations)."""
+    n = g.size
+    a = (length / dy) ** 2
+    m = np.zeros((n, n))
+    for i in range(n):
+        m[i, i] = 1.0
+        for j in (i - 1, i + 1):
+            if 0 <= j < n:
+                m[i, i] += a
+                m[i, j] -= a
+    return np.linalg.solve(m, g)
+
+
+def test_length_scale_smooths_the_strain_rate_by_its_helmholtz_equation(
+    tmp_path: Path,
+) -> None:
+    """lengthScale l: nu is eq 2 with the strain rate s of s - l^2 laplacian(s) = gammaDot."""
+    coeffs = {**EXTREMES["cohesive, tension"], "lengthScale": 0.005}  # two cells of 2.5 mm
+    p_pa = np.linspace(100.0, 5e4, 40)
+    case = prepared_case(tmp_path, p_pa, coeffs)
+    fields = construct(case)
+    g = gamma_dot_of(case)
+    smooth = helmholtz_smoothed(g, coeffs["lengthScale"], 0.1 / g.size)
+    q0_ref, _ = q0_closed_form(p_pa, **coeffs)
+    kw = {"eta": coeffs["eta"], "nuMax": coeffs["nuMax"], "gammaDotMin": coeffs["gammaDotMin"]}
+    np.testing.assert_allclose(fields["nu"], nu_closed_form(q0_ref, smooth, **kw), rtol=1e-6)
+    # and it is not the local strain rate's nu: the still plug gets a strain rate
+    local = nu_closed_form(q0_ref, g, **kw)
+    assert np.max(np.abs(fields["nu"] / local - 1)) > 0.5
+
+
 def test_pressure_in_pa_is_detected(tmp_path: Path) -> None:
     """The same stresses given as kinematic p or as p in Pa give the same q0."""
     coeffs = EXTREMES["cohesive, tension"]
@@ -229,6 +261,7 @@ BAD = [
     ("nuRelax", 0, "keyword nuRelax = 0 is out of range: expected > 0 and <= 1"),
     ("state", "frozen", "keyword state = frozen is unknown: expected one of"),
     ("gammaDotMin", -1e-6, "keyword gammaDotMin = -1e-06 is out of range: expected > 0"),
+    ("lengthScale", -0.01, "keyword lengthScale = -0.01 is out of range: expected >= 0"),
 ]
 
 

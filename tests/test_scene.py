@@ -141,6 +141,7 @@ def test_cap_forced_against_the_estimate_is_noted(tmp_path: Path) -> None:
         ("[mesh]\ncells_radial = 8.5\n", ("", ""), "expected a whole number"),
         ("[solver]\nname = 'icoFoam'\n", ("", ""), "expected one of 'simpleFoam', 'pimpleFoam'"),
         ("[model]\nnu_relax = 1.5\n", ("", ""), "in (0, 1]"),
+        ("[model]\nlength_scale = -0.01\n", ("", ""), "expected >= 0"),
         ("[model]\ncap = 'maybe'\n", ("", ""), 'expected true, false or "auto"'),
         ("[wall]\ntype = 'friction'\n", ("", ""), "needs friction_angle_deg"),
         ("[wall]\ntype = 'sticky'\n", ("", ""), "expected one of 'noSlip', 'friction'"),

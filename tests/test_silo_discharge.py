@@ -107,6 +107,23 @@ def test_stiffer_limits_than_the_defaults_leave_the_answer(
 
 
 @pytest.mark.openfoam
+def test_nonlocal_strain_rate_converges_with_the_shaft_unchanged(
+    discharged: Path, tmp_path: Path
+) -> None:
+    """[model] length_scale = 1 cm (the plug-in's lengthScale): a converged discharge whose
+    shaft is the local model's within 1 %; the smoothing reaches the switch (its band
+    moves by several per cent), which is what it is for."""
+    overrides = {**FRICTION, "model.length_scale": (0.01, "test")}
+    smooth = shaft_agreement(_run_with(tmp_path, "nonlocal", overrides))
+    base = shaft_agreement(discharged)
+    assert smooth.converged
+    change = smooth.max_vertical_stress_Pa / base.max_vertical_stress_Pa - 1
+    assert abs(change) < 0.01, change
+    assert abs(smooth.plateau_mean_ratio - base.plateau_mean_ratio) < 0.005
+    assert abs(smooth.switch_stress_band_Pa / base.switch_stress_band_Pa - 1) > 0.02
+
+
+@pytest.mark.openfoam
 def test_mesh_sequence_starts_the_medium_mesh_from_the_coarse_solution(tmp_path: Path) -> None:
     """[solver] mesh_sequence: the same answer as a cold start, in fewer iterations."""
     base = {**FRICTION, "mesh.level": ("medium", "test")}

@@ -19,6 +19,7 @@ License
 #include "gaussConvectionScheme.H"
 #include "upwind.H"
 #include "zeroGradientFvPatchFields.H"
+#include "fvmLaplacian.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -144,6 +145,7 @@ void Foam::viscosityModels::DruckerPragerCap::readCoeffs()
     gammaDotMin_ = readChecked(d, "gammaDotMin", false, 1e-6, 0, true);
     pMin_ = readChecked(d, "pMin", false, 0, 0, false);
     nuRelax_ = readChecked(d, "nuRelax", false, 1, 0, true, 1);
+    lengthScale_ = readChecked(d, "lengthScale", false, 0, 0, false);
 
     writeFields_ = d.getOrDefault<Switch>("writeFields", false);
     pName_ = d.getOrDefault<word>("pName", "p");
@@ -419,6 +421,66 @@ Foam::viscosityModels::DruckerPragerCap::calcQ0
 
 
 Foam::tmp<Foam::volScalarField>
+Foam::viscosityModels::DruckerPragerCap::gammaDot() const
+{
+    if (!(lengthScale_ > 0))
+    {
+        return strainRate();
+    }
+
+    // gammaDot_l - l^2 laplacian(gammaDot_l) = gammaDot, zero gradient at
+    // walls and outlets (wedge and empty patches keep their own type)
+    const fvMesh& mesh = U_.mesh();
+    const tmp<volScalarField> tlocal = strainRate();
+    tmp<volScalarField> tsmooth
+    (
+        new volScalarField
+        (
+            IOobject("gammaDotSmooth", mesh.time().timeName(), mesh),
+            mesh,
+            dimensionedScalar(dimless/dimTime, Zero),
+            zeroGradientFvPatchScalarField::typeName
+        )
+    );
+    volScalarField& smooth = tsmooth.ref();
+    smooth.primitiveFieldRef() = tlocal().primitiveField();
+    smooth.correctBoundaryConditions();
+
+    fvScalarMatrix eqn
+    (
+        fvm::Sp(dimensionedScalar("one", dimless, 1.0), smooth)
+      - fvm::laplacian
+        (
+            dimensionedScalar("lSqr", dimArea, sqr(lengthScale_)),
+            smooth
+        )
+     ==
+        tlocal()
+    );
+
+    if (mesh.solutionDict().subOrEmptyDict("solvers").found(smooth.name()))
+    {
+        eqn.solve(mesh.solverDict(smooth.name()));
+    }
+    else
+    {
+        dictionary controls;
+        controls.add("solver", "PCG");
+        controls.add("preconditioner", "DIC");
+        controls.add("tolerance", 1e-10);
+        controls.add("relTol", 0.0);
+        eqn.solve(controls);
+    }
+
+    // the smoothing keeps the strain rate's sign; round-off must not make it
+    // negative
+    smooth.max(dimensionedScalar("zero", dimless/dimTime, Zero));
+
+    return tsmooth;
+}
+
+
+Foam::tmp<Foam::volScalarField>
 Foam::viscosityModels::DruckerPragerCap::calcNu()
 {
     const tmp<volScalarField> tpPa = pressurePa();
@@ -440,7 +502,7 @@ Foam::viscosityModels::DruckerPragerCap::calcNu()
                 Foam::sqrt(3.0)
                *max
                 (
-                    strainRate(),
+                    gammaDot(),
                     dimensionedScalar("gammaDotMin", dimless/dimTime, gammaDotMin_)
                 )
             )
@@ -494,6 +556,7 @@ Foam::viscosityModels::DruckerPragerCap::DruckerPragerCap
     gammaDotMin_(1e-6),
     pMin_(0),
     nuRelax_(1),
+    lengthScale_(0),
     writeFields_(false),
     pName_("p"),
     nu_

@@ -55,6 +55,14 @@ Description
     Whether p is kinematic (simpleFoam, pimpleFoam) or in Pa (interFoam) is
     detected from the dimensions of the pressure field.
 
+    Optionally (lengthScale l > 0, not in the paper) the strain rate in nu is
+    a nonlocal one, the local strain rate smoothed over the length l by a
+    Helmholtz equation with zero-gradient walls,
+    \f[ \dot\gamma_l - l^2 \nabla^2 \dot\gamma_l = \dot\gamma \f]
+    (solved to 1e-10 with PCG, or with the fvSolution entry gammaDotSmooth if
+    there is one). It takes the cell-sized peaks off the strain rate at the
+    plug's boundary and at wall corners; l = 0 is eq 2 as written.
+
 Usage
     In constant/transportProperties:
     \table
@@ -76,6 +84,7 @@ Usage
         gammaDotMin | strain-rate floor [1/s]              | no       | 1e-6
         pMin        | smallest p_e [Pa]                    | no       | 0
         nuRelax     | under-relaxation of nu, (0, 1]       | no       | 1
+        lengthScale | strain-rate smoothing length [m]     | no       | 0
         writeFields | write q0, pe and yielded             | no       | no
         pName       | name of the pressure field           | no       | p
     \endtable
@@ -197,6 +206,9 @@ private:
         //- Under-relaxation factor of nu between iterations (0, 1]
         scalar nuRelax_;
 
+        //- Length over which the strain rate is smoothed [m]; 0: local
+        scalar lengthScale_;
+
         //- Write q0, pe and yielded
         bool writeFields_;
 
@@ -236,6 +248,9 @@ private:
             const volScalarField& pPa,
             const volScalarField& pe
         ) const;
+
+        //- The strain rate of eq 2 [1/s]: local, or smoothed over lengthScale
+        tmp<volScalarField> gammaDot() const;
 
         //- The unrelaxed viscosity; updates the written fields
         tmp<volScalarField> calcNu();
