@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 
 from foam_bulk.atomic import replace_atomically
 from foam_bulk.janssen import GRAVITY
-from foam_bulk.report import Report
+from foam_bulk.report import SWITCH_ZONE_DIAMETERS, Report
 
 __all__ = ["PLOT_NAMES", "plot_report"]
 
@@ -161,6 +161,16 @@ def _vertical_stress(rep: Report) -> Figure:
             [rep.silo.height - n["max_shaft_vertical_stress_height_m"]], "D", color="C3",
             mec="k", ms=8, zorder=5,
             label=f"largest in the shaft {n['max_shaft_vertical_stress_Pa'] * _KPA:.3g} kPa")
+    above = n.get("max_shaft_vertical_stress_above_switch_Pa")
+    if above is not None and rep.transition_height_m > 0:
+        z_t = rep.transition_height_m
+        zone = SWITCH_ZONE_DIAMETERS * rep.silo.diameter
+        ax.axhspan(rep.silo.height - z_t - zone, rep.silo.height - z_t, color="C3",
+                   alpha=0.07, lw=0, label=f"switch zone ({SWITCH_ZONE_DIAMETERS:g} D)")
+        ax.plot([above * _KPA],
+                [rep.silo.height - n["max_shaft_vertical_stress_above_switch_height_m"]], "o",
+                color="C3", mfc="none", ms=8, zorder=5,
+                label=f"largest above it {above * _KPA:.3g} kPa")
     _transition(ax, rep, vertical_axis_is_depth=True)
     ax.set_ylim(rep.silo.height, 0.0)
     refs = [x_max] + [float(np.nanmax(c)) for c in (mj, en.p_vf if en else None)
