@@ -131,6 +131,9 @@ class RunResult:
     tolerance: float
     stages: list[dict[str, Any]]
     last_lines: list[str]
+    #: the iteration at which the residuals met the tolerance; ``iterations`` is where the
+    #: solver stopped after the stop signal (later on a loaded machine, more so in parallel)
+    converged_at: int | None = None
 
     def as_json(self) -> dict[str, Any]:
         def clean(x: float) -> float | str:
@@ -141,6 +144,7 @@ class RunResult:
             "status": self.status,
             "reason": self.reason,
             "iterations": self.iterations,
+            "converged_at_iteration": self.converged_at,
             "wall_time_s": round(self.wall_time_s, 3),
             "final_residuals": {k: clean(v) for k, v in self.final_residuals.items()},
             "judged_fields": list(JUDGED_FIELDS),
@@ -688,6 +692,8 @@ def run_case(
         finally:
             record["wall_time_s"] = round(time.monotonic() - s0, 3)
 
+    converged_at: list[int | None] = [None]  # set by poll
+
     def result(status: str, reason: str, lines: list[str] | None = None) -> RunResult:
         r = RunResult(
             converged=status == "converged",
@@ -702,6 +708,7 @@ def run_case(
             tolerance=tol,
             stages=stages,
             last_lines=lines if lines is not None else state.meaningful_lines(),
+            converged_at=converged_at[0] if status == "converged" else None,
         )
         _write_run_json(case, r)
         return r
@@ -781,6 +788,7 @@ def run_case(
                 f"{app}: NaN or Inf in the {s.nan_field} at iteration {s.iteration}", "failed"
             )
         if s.converged(tol):
+            converged_at[0] = s.iteration
             res = ", ".join(
                 f"{k} {s.last_complete[k]:.3g}" for k in JUDGED_FIELDS if k in s.last_complete
             )

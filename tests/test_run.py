@@ -150,6 +150,8 @@ def test_paper_silo_runs_to_convergence(tmp_path: Path) -> None:
     assert data["converged"] is True and data["status"] == "converged"
     assert set(data) >= {"converged", "iterations", "wall_time_s", "final_residuals", "reason"}
     assert 10 < data["iterations"] < 2000
+    assert data["converged_at_iteration"] <= data["iterations"]
+    assert f"converged at iteration {data['converged_at_iteration']}:" in data["reason"]
     assert data["judged_fields"] == ["p", "Ux", "Uz"]
     assert all(data["final_residuals"][k] < 1e-4 for k in ("p", "Ux", "Uz"))
     assert "Uy" in data["final_residuals"]  # reported, not judged
@@ -328,7 +330,12 @@ def test_parallel_agrees_with_serial(tmp_path: Path) -> None:
     rs = run_case(serial)
     result = run_case(parallel, np=2)
     assert rs.converged and result.converged
-    assert result.np == 2 and abs(result.iterations - rs.iterations) <= 0.1 * rs.iterations
+    # the iterations at which each met the tolerance (the solver stops a little later,
+    # later still on a loaded machine: the stop signal goes through mpirun)
+    assert rs.converged_at is not None and result.converged_at is not None
+    assert rs.converged_at <= rs.iterations and result.converged_at <= result.iterations
+    assert result.np == 2
+    assert abs(result.converged_at - rs.converged_at) <= 0.1 * rs.converged_at
     data = run_json(parallel)
     names = [s["name"] for s in data["stages"]]
     assert names == ["blockMesh", "checkMesh", "decomposePar", "simpleFoam", "reconstructPar"]
