@@ -805,6 +805,10 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
 
     # model-consistent Janssen
     state = str(data.value("model", "state", "critical"))
+    length = float(data.value("model", "length_scale", 0.0) or 0.0)
+    if length > 0:
+        notes.append(f"nonlocal strain rate: [model] length_scale = {length:g} m smooths the "
+                     "strain rate of eq 2; the hopper's and the switch's stresses depend on it")
     wall_type, mu_w, adhesion = _wall_condition(data)
     p_e = None
     if state != "critical":

@@ -114,7 +114,10 @@ def test_nonlocal_strain_rate_converges_with_the_shaft_unchanged(
     shaft is the local model's within 1 %; the smoothing reaches the switch (its band
     moves by several per cent), which is what it is for."""
     overrides = {**FRICTION, "model.length_scale": (0.01, "test")}
-    smooth = shaft_agreement(_run_with(tmp_path, "nonlocal", overrides))
+    case = _run_with(tmp_path, "nonlocal", overrides)
+    smooth = shaft_agreement(case)
+    notes = json.loads((case / "report" / "report.json").read_text())["notes"]
+    assert any(n.startswith("nonlocal strain rate: [model] length_scale = 0.01 m") for n in notes)
     base = shaft_agreement(discharged)
     assert smooth.converged
     change = smooth.max_vertical_stress_Pa / base.max_vertical_stress_Pa - 1
