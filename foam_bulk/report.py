@@ -1025,7 +1025,9 @@ def verdict(rep: Report) -> list[str]:
             f"the wall carries {100 * n['wall_carried_weight_fraction']:.0f} % of the shaft's "
             f"weight, Janssen {100 * n['janssen_wall_carried_weight_fraction']:.0f} %.")
     above = n.get("ratio_to_janssen_above_switch")
-    if ratio is not None and above is not None and abs(above - ratio) > 0.01:
+    zone_top = rep.transition_height_m + SWITCH_ZONE_DIAMETERS * rep.silo.diameter
+    if (ratio is not None and above is not None
+            and n["max_shaft_vertical_stress_height_m"] < zone_top):
         out.append(
             f"That largest value lies in the switch zone ({SWITCH_ZONE_DIAMETERS:g} D above "
             f"the transition), where the hopper disturbs the shaft; above the zone the largest "

@@ -149,6 +149,9 @@ def test_report_json_keys_and_units(paper_case: Path, paper_report: dict[str, An
     assert rep["switch_stress_peak_Pa"] <= rep["max_wall_normal_stress_Pa"]
     assert rep["verdict"] and rep["verdict"][0].startswith(
         "Converged" if rep["converged"] else "NOT converged")
+    # the verdict names the switch zone exactly when the largest value lies in it
+    in_zone = rep["max_shaft_vertical_stress_height_m"] < rep["transition_height_m"] + 0.25
+    assert any("lies in the switch zone" in v for v in rep["verdict"]) == in_zone
 
 
 @pytest.mark.openfoam
