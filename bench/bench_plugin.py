@@ -6,7 +6,9 @@ that an iteration costs measurably more than the start-up) runs with
 ``transportModel HerschelBulkley`` at the same yield stress, plastic viscosity and
 nuMax (n = 1), in one script, one after the other, and the ratio of the time per
 iteration is printed. The first iterations (start-up) are left out: the time per
-iteration is the ExecutionTime difference between iteration 10 and the last.
+iteration is the ExecutionTime difference between iteration 10 and the last. Also timed:
+the history state, and the nonlocal strain rate (lengthScale, one Helmholtz solve per
+iteration).
 
 Run: ``make bench-plugin`` (or ``.venv/bin/python bench/bench_plugin.py [--cells-x 40]``).
 """
@@ -65,6 +67,10 @@ def main(argv: list[str] | None = None) -> int:
                 "transportModel": "DruckerPragerCap",
                 "DruckerPragerCapCoeffs.state": "history",
                 "DruckerPragerCapCoeffs.writeFields": False,
+            },
+            "DruckerPragerCap, lengthScale 2 mm": {
+                "transportModel": "DruckerPragerCap",
+                "DruckerPragerCapCoeffs.lengthScale": 0.002,
             },
             "HerschelBulkley": {"transportModel": "HerschelBulkley"},
         }
