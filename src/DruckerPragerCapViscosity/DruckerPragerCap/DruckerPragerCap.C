@@ -436,7 +436,15 @@ Foam::viscosityModels::DruckerPragerCap::gammaDot() const
     (
         new volScalarField
         (
-            IOobject("gammaDotSmooth", mesh.time().timeName(), mesh),
+            IOobject
+            (
+                "gammaDotSmooth",
+                mesh.time().timeName(),
+                mesh,
+                IOobject::NO_READ,
+                IOobject::NO_WRITE,
+                false  // not registered: a temporary of each update
+            ),
             mesh,
             dimensionedScalar(dimless/dimTime, Zero),
             zeroGradientFvPatchScalarField::typeName
