@@ -102,6 +102,30 @@ scalar readChecked
     return value;
 }
 
+//- Solve with the fvSolution entry of the field if there is one, else with
+//  the given solver and preconditioner to 1e-10 (a case need not list it)
+void solveField
+(
+    Foam::fvScalarMatrix& eqn,
+    const Foam::fvMesh& mesh,
+    const Foam::word& name,
+    const Foam::word& solver,
+    const Foam::word& preconditioner
+)
+{
+    if (mesh.solutionDict().subOrEmptyDict("solvers").found(name))
+    {
+        eqn.solve(mesh.solverDict(name));
+        return;
+    }
+    Foam::dictionary controls;
+    controls.add("solver", solver);
+    controls.add("preconditioner", preconditioner);
+    controls.add("tolerance", 1e-10);
+    controls.add("relTol", 0.0);
+    eqn.solve(controls);
+}
+
 } // End anonymous namespace
 
 
@@ -336,19 +360,7 @@ void Foam::viscosityModels::DruckerPragerCap::updateHistory
         rDeltaT*peOld
     );
 
-    if (mesh.solutionDict().subOrEmptyDict("solvers").found(pe.name()))
-    {
-        peEqn.solve(mesh.solverDict(pe.name()));
-    }
-    else
-    {
-        dictionary controls;
-        controls.add("solver", "PBiCGStab");
-        controls.add("preconditioner", "DILU");
-        controls.add("tolerance", 1e-10);
-        controls.add("relTol", 0.0);
-        peEqn.solve(controls);
-    }
+    solveField(peEqn, mesh, pe.name(), "PBiCGStab", "DILU");
 
     // p_e is the largest p the parcel has seen
     pe = max(pe, max(pPa, dimensionedScalar("pMin", dimPressure, pMin_)));
@@ -466,19 +478,7 @@ Foam::viscosityModels::DruckerPragerCap::gammaDot() const
         tlocal()
     );
 
-    if (mesh.solutionDict().subOrEmptyDict("solvers").found(smooth.name()))
-    {
-        eqn.solve(mesh.solverDict(smooth.name()));
-    }
-    else
-    {
-        dictionary controls;
-        controls.add("solver", "PCG");
-        controls.add("preconditioner", "DIC");
-        controls.add("tolerance", 1e-10);
-        controls.add("relTol", 0.0);
-        eqn.solve(controls);
-    }
+    solveField(eqn, mesh, smooth.name(), "PCG", "DIC");
 
     // the smoothing keeps the strain rate's sign; round-off must not make it
     // negative
