@@ -109,7 +109,7 @@ def _number(x: float) -> float | int:
 def _control(scene: Scene) -> dict[str | tuple[str, ...], Any]:
     s, silo = scene.solver, scene.silo
     x0 = 1e-3 * silo.radius
-    n_points = 2 * (scene.mesh.cells_shaft + scene.mesh.cells_lower)
+    n_points = 2 * scene.mesh.cells_vertical
     axis_line = {
         "type": "uniform",
         "axis": "z",
@@ -239,7 +239,7 @@ def write_case(
 def _faces(scene: Scene, patch: str) -> int:
     """Number of mesh faces blockMesh makes on ``patch``."""
     m = scene.mesh
-    n_vert = m.cells_shaft + m.cells_lower
+    n_vert = m.cells_vertical
     if patch in ("front", "back"):
         return m.total
     if patch == "axis":

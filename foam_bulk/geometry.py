@@ -39,6 +39,7 @@ __all__ = [
     "flat_bottom_zone",
     "geometric_cells",
     "section",
+    "transition_arc_point",
 ]
 
 Shape = Literal["axisymmetric", "plane"]
@@ -67,7 +68,9 @@ class SiloGeometry:
     ``diameter`` is the shaft's diameter (plane: the slot's width), ``height`` the total
     height (shaft plus hopper), ``hopper_half_angle_deg`` the hopper wall's angle from
     the vertical (90 deg: a flat bottom), ``outlet_diameter`` the outlet's diameter (plane:
-    width). Checked by :mod:`foam_bulk.scene`, not here.
+    width). ``transition_radius`` rounds the wall's corner at the shaft-hopper transition
+    with a circular arc of that radius, tangent to the shaft and to the hopper wall (0: a
+    sharp corner). Checked by :mod:`foam_bulk.scene`, not here.
     """
 
     shape: Shape
@@ -75,6 +78,7 @@ class SiloGeometry:
     height: float
     hopper_half_angle_deg: float
     outlet_diameter: float
+    transition_radius: float = 0.0
 
     @property
     def radius(self) -> float:
@@ -105,6 +109,27 @@ class SiloGeometry:
         return self.height - self.hopper_height
 
     @property
+    def transition_tangent(self) -> float:
+        """Distance from the corner to where the rounding meets each wall [m].
+
+        ``R tan(alpha/2)``, alpha the hopper half-angle (the angle the wall turns through);
+        0 for a sharp corner or a flat bottom.
+        """
+        if self.flat_bottom or self.transition_radius <= 0:
+            return 0.0
+        return self.transition_radius * math.tan(math.radians(self.hopper_half_angle_deg) / 2)
+
+    @property
+    def transition_zone(self) -> tuple[float, float]:
+        """Heights [m] where the rounded transition starts on the hopper and ends on the shaft.
+
+        Both are the corner's height (:attr:`hopper_height`) for a sharp corner.
+        """
+        t = self.transition_tangent
+        alpha = math.radians(self.hopper_half_angle_deg)
+        return self.hopper_height - t * math.cos(alpha), self.hopper_height + t
+
+    @property
     def hydraulic_ratio(self) -> float:
         """Cross-section over wetted perimeter A/U of the shaft [m] (Janssen)."""
         return self.diameter / 4 if self.shape == "axisymmetric" else self.diameter / 2
@@ -120,7 +145,8 @@ class MeshCounts:
     the cell at the wall (>= 1: finer at the wall); ``outlet_grading`` the size of the
     lower zone's top cell over its bottom cell (>= 1: finer at the outlet).
     ``wedge_angle_deg`` is the wedge's opening angle (axisymmetric only); ``thickness`` the
-    plane silo's out-of-plane size [m].
+    plane silo's out-of-plane size [m]. ``cells_transition`` runs up the rounded transition
+    (0 without one).
     """
 
     cells_radial: int
@@ -130,11 +156,17 @@ class MeshCounts:
     outlet_grading: float
     wedge_angle_deg: float = 5.0
     thickness: float = 0.1
+    cells_transition: int = 0
+
+    @property
+    def cells_vertical(self) -> int:
+        """Cells up the wall (and up the axis), outlet to top."""
+        return self.cells_shaft + self.cells_lower + self.cells_transition
 
     @property
     def total(self) -> int:
         """Number of cells of the mesh."""
-        return self.cells_radial * (self.cells_shaft + self.cells_lower)
+        return self.cells_radial * self.cells_vertical
 
 
 @dataclass(frozen=True)
@@ -144,7 +176,8 @@ class Quad:
     ``corners`` in the r-z plane, in the order bottom-inner, bottom-outer, top-outer,
     top-inner. ``cells`` is (radial, vertical); ``grading`` the blockMesh expansion ratio
     (last cell over first cell) along each of them. ``patches`` names the patch of each
-    side that is on the boundary.
+    side that is on the boundary. ``outer_arc`` is a point of the outer side when that side
+    is a circular arc (the rounded transition), else None.
     """
 
     name: str
@@ -152,6 +185,7 @@ class Quad:
     cells: tuple[int, int]
     grading: tuple[float, float]
     patches: dict[Side, str] = field(default_factory=dict)
+    outer_arc: Point2 | None = None
 
 
 @dataclass(frozen=True)
@@ -177,12 +211,16 @@ _HEX_FACES: dict[str, tuple[int, int, int, int]] = {
 
 @dataclass
 class BlockMesh:
-    """Vertices, blocks and patch faces: everything ``system/blockMeshDict`` holds."""
+    """Vertices, blocks, curved edges and patch faces: what ``system/blockMeshDict`` holds.
+
+    ``arcs`` are the circular edges: (start vertex, end vertex, a point on the arc).
+    """
 
     shape: Shape
     vertices: list[Point3]
     blocks: list[Hex]
     patches: dict[str, list[tuple[int, int, int, int]]]
+    arcs: list[tuple[int, int, Point3]] = field(default_factory=list)
 
     def patch_type(self, name: str) -> str:
         """blockMesh patch type of a patch in this mesh's shape."""
@@ -203,11 +241,14 @@ class BlockMesh:
             (name, {"type": self.patch_type(name), "faces": [list(f) for f in faces]})
             for name, faces in self.patches.items()
         ]
+        edges: list[Any] = []
+        for a, b, mid in self.arcs:
+            edges += ["arc", a, b, list(mid)]
         return {
             "scale": 1,
             "vertices": [list(v) for v in self.vertices],
             "blocks": blocks,
-            "edges": [],
+            "edges": edges,
             "boundary": boundary,
             "mergePatchPairs": [],
         }
@@ -221,6 +262,11 @@ class BlockMesh:
         lines += ["", "blocks"]
         for h in self.blocks:
             lines.append(f"  {h.name:14s} hex {h.vertices} cells {h.cells} grading {h.grading}")
+        if self.arcs:
+            lines += ["", "edges"]
+            lines += [
+                f"  arc {a} {b} through ({x:.6f} {y:.6f} {z:.6f})" for a, b, (x, y, z) in self.arcs
+            ]
         lines += ["", "patches"]
         for name, faces in self.patches.items():
             lines.append(f"  {name:8s} {self.patch_type(name):14s} {len(faces)} faces {faces}")
@@ -264,12 +310,27 @@ def geometric_cells(length: float, n_min: int, ratio: float, largest: float) -> 
     return n
 
 
+def transition_arc_point(geometry: SiloGeometry) -> Point2:
+    """The rounded transition's midpoint in the r-z plane [m] (the arc's point for blockMesh).
+
+    The arc's centre lies R in from the shaft wall at the height where the arc meets the
+    shaft; the midpoint is R from it along the bisector of the wall's turn (alpha/2 below
+    the horizontal).
+    """
+    g = geometry
+    half = math.radians(g.hopper_half_angle_deg) / 2
+    r_c, z_c = g.radius - g.transition_radius, g.transition_zone[1]
+    return r_c + g.transition_radius * math.cos(half), z_c - g.transition_radius * math.sin(half)
+
+
 def section(geometry: SiloGeometry, counts: MeshCounts) -> list[Quad]:
     """Cut the half section into quads: lower zone (hopper or flat-bottom zone) and shaft.
 
     With a hopper, one column of quads runs from the axis to the wall, the hopper's bottom
-    side is the outlet. With a flat bottom the section has two columns, split at the
-    outlet's edge: the inner one ends in the outlet, the outer one in the bottom wall.
+    side is the outlet; a rounded transition (``transition_radius`` > 0) is a third quad
+    between them whose wall side is a circular arc. With a flat bottom the section has two
+    columns, split at the outlet's edge: the inner one ends in the outlet, the outer one in
+    the bottom wall.
     """
     g, c = geometry, counts
     r_wall, r_out, h_total = g.radius, g.outlet_radius, g.height
@@ -278,22 +339,39 @@ def section(geometry: SiloGeometry, counts: MeshCounts) -> list[Quad]:
     # a lower zone finer at the outlet has last/first = outlet_grading.
     lower_ratio = c.outlet_grading
     if not g.flat_bottom:
-        h_low = g.hopper_height
-        hopper = Quad(
-            "hopper",
-            ((0.0, 0.0), (r_out, 0.0), (r_wall, h_low), (0.0, h_low)),
-            (c.cells_radial, c.cells_lower),
-            (radial_ratio, lower_ratio),
-            {"inner": "axis", "outer": "wall", "bottom": "outlet"},
+        z_low, z_high = g.transition_zone
+        alpha = math.radians(g.hopper_half_angle_deg)
+        r_low = r_wall - g.transition_tangent * math.sin(alpha)
+        quads = [
+            Quad(
+                "hopper",
+                ((0.0, 0.0), (r_out, 0.0), (r_low, z_low), (0.0, z_low)),
+                (c.cells_radial, c.cells_lower),
+                (radial_ratio, lower_ratio),
+                {"inner": "axis", "outer": "wall", "bottom": "outlet"},
+            )
+        ]
+        if g.transition_tangent > 0:
+            quads.append(
+                Quad(
+                    "transition",
+                    ((0.0, z_low), (r_low, z_low), (r_wall, z_high), (0.0, z_high)),
+                    (c.cells_radial, max(1, c.cells_transition)),
+                    (radial_ratio, 1.0),
+                    {"inner": "axis", "outer": "wall"},
+                    outer_arc=transition_arc_point(g),
+                )
+            )
+        quads.append(
+            Quad(
+                "shaft",
+                ((0.0, z_high), (r_wall, z_high), (r_wall, h_total), (0.0, h_total)),
+                (c.cells_radial, c.cells_shaft),
+                (radial_ratio, 1.0),
+                {"inner": "axis", "outer": "wall", "top": "top"},
+            )
         )
-        shaft = Quad(
-            "shaft",
-            ((0.0, h_low), (r_wall, h_low), (r_wall, h_total), (0.0, h_total)),
-            (c.cells_radial, c.cells_shaft),
-            (radial_ratio, 1.0),
-            {"inner": "axis", "outer": "wall", "top": "top"},
-        )
-        return [hopper, shaft]
+        return quads
     h_low = flat_bottom_zone(g)
     n_in = max(2, round(c.cells_radial * r_out / r_wall))
     n_in = min(n_in, c.cells_radial - 1)
@@ -355,19 +433,25 @@ def extrude(quads: list[Quad], shape: Shape, counts: MeshCounts) -> BlockMesh:
 
     half = math.radians(counts.wedge_angle_deg) / 2
 
-    def pair(p: Point2) -> tuple[int, int]:
+    def place(p: Point2) -> tuple[Point3, Point3]:
         r, z = p
         if shape == "axisymmetric":
-            front = (r * math.cos(half), -r * math.sin(half), z)
-            back = (r * math.cos(half), r * math.sin(half), z)
-        else:
-            front, back = (r, 0.0, z), (r, counts.thickness, z)
+            x, y = r * math.cos(half), r * math.sin(half)
+            return (x, -y, z), (x, y, z)
+        return (r, 0.0, z), (r, counts.thickness, z)
+
+    def pair(p: Point2) -> tuple[int, int]:
+        front, back = place(p)
         return vertex(front), vertex(back)
 
     blocks: list[Hex] = []
+    arcs: list[tuple[int, int, Point3]] = []
     patches: dict[str, list[tuple[int, int, int, int]]] = {name: [] for name in PATCHES}
     for q in quads:
         (f0, b0), (f1, b1), (f2, b2), (f3, b3) = (pair(p) for p in q.corners)
+        if q.outer_arc is not None:
+            mid_front, mid_back = place(q.outer_arc)
+            arcs += [(f1, f2, mid_front), (b1, b2, mid_back)]
         # local x1 radial (inner -> outer), x2 out of plane (front -> back), x3 up
         hv = (f0, f1, b1, b0, f3, f2, b2, b3)
         blocks.append(
@@ -378,4 +462,4 @@ def extrude(quads: list[Quad], shape: Shape, counts: MeshCounts) -> BlockMesh:
         for side, patch in sides.items():
             i0, i1, i2, i3 = _HEX_FACES[side]
             patches[patch].append((hv[i0], hv[i1], hv[i2], hv[i3]))
-    return BlockMesh(shape, vertices, blocks, patches)
+    return BlockMesh(shape, vertices, blocks, patches, arcs)

@@ -624,6 +624,7 @@ def _silo(data: CaseData) -> SiloGeometry:
             height=float(data.value("silo", "height")),
             hopper_half_angle_deg=float(data.value("silo", "hopper_half_angle_deg")),
             outlet_diameter=float(data.value("silo", "outlet_diameter")),
+            transition_radius=float(data.value("silo", "transition_radius", 0.0)),
         )
     except (TypeError, ValueError):
         msg = f"{data.case}/scene.json: values.silo incomplete: expected diameter, height, " \
@@ -809,6 +810,9 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
     if length > 0:
         notes.append(f"nonlocal strain rate: [model] length_scale = {length:g} m smooths the "
                      "strain rate of eq 2; the hopper's and the switch's stresses depend on it")
+    if not silo.flat_bottom and silo.transition_radius <= 0:
+        notes.append("sharp shaft-hopper corner: the switch peak at a corner grows with the "
+                     "mesh (a singularity of the model); [silo] transition_radius rounds it")
     wall_type, mu_w, adhesion = _wall_condition(data)
     p_e = None
     if state != "critical":

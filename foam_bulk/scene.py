@@ -133,6 +133,14 @@ SPEC: dict[str, dict[str, _Key]] = {
             expect="in (0, 90], 90 for a flat bottom",
         ),
         "outlet_diameter": _Key("float", "m", _REQUIRED, check=_pos, expect="> 0"),
+        "transition_radius": _Key(
+            "float",
+            "m",
+            0.0,
+            check=_nonneg,
+            expect=">= 0",
+            doc="rounds the wall's corner at the shaft-hopper transition (0: sharp)",
+        ),
     },
     "mesh": {
         "level": _Key("str", "", "coarse", choices=tuple(LEVELS)),
@@ -336,6 +344,7 @@ class Scene:
             "geometry": {
                 "hopper_height_m": self.silo.hopper_height,
                 "shaft_height_m": self.silo.shaft_height,
+                "transition_zone_m": list(self.silo.transition_zone),
                 "cells": self.mesh.total,
             },
             "model_active": self.active,
@@ -483,6 +492,22 @@ def _check_geometry(name: str, silo: SiloGeometry) -> None:
         )
         hint = "a larger hopper_half_angle_deg, a wider outlet or a taller silo"
         raise SceneError(f"{msg}\n{hint}")
+    if silo.transition_radius > 0:
+        where = f"{name}: [silo] transition_radius = {silo.transition_radius} m"
+        if silo.flat_bottom:
+            msg = f"{where}: expected 0 for a flat bottom (it rounds a hopper's transition)"
+            raise SceneError(msg)
+        t = silo.transition_tangent
+        wall = (silo.radius - silo.outlet_radius) / math.sin(
+            math.radians(silo.hopper_half_angle_deg)
+        )
+        if t > wall / 2 or t > silo.shaft_height / 2:
+            msg = (
+                f"{where}: the rounding meets the walls {t:.4g} m from the corner: expected "
+                f"at most half the hopper wall ({wall / 2:.4g} m) and half the shaft "
+                f"({silo.shaft_height / 2:.4g} m)"
+            )
+            raise SceneError(f"{msg}\nhint: a smaller transition_radius")
     if silo.flat_bottom and silo.height <= silo.diameter / 10:
         msg = f"{name}: [silo] height = {silo.height} m: expected more than diameter/10"
         raise SceneError(msg)
@@ -498,15 +523,21 @@ def _mesh(
         radial = LEVELS[level]
         records["mesh.cells_radial"] = Setting(radial, "cells", src)
     dz = ASPECT * silo.radius / radial
+    # the lower zone ends, and the shaft starts, where a rounded transition meets the walls
+    low_h, shaft_start = (
+        silo.transition_zone if not silo.flat_bottom else (flat_bottom_zone(silo),) * 2
+    )
     shaft = values["mesh.cells_shaft"]
     if shaft is None:
-        lower_height = silo.hopper_height if not silo.flat_bottom else flat_bottom_zone(silo)
-        shaft = max(2, math.ceil((silo.height - lower_height) / dz - 1e-9))
+        shaft = max(2, math.ceil((silo.height - shaft_start) / dz - 1e-9))
         records["mesh.cells_shaft"] = Setting(
             shaft, "cells", f"{src}: cell height {ASPECT:g} x width"
         )
-    low_h = silo.hopper_height if not silo.flat_bottom else flat_bottom_zone(silo)
-    dz_shaft = (silo.height - low_h) / shaft
+    dz_shaft = (silo.height - shaft_start) / shaft
+    transition = 0
+    if silo.transition_tangent > 0:
+        arc = silo.transition_radius * math.radians(silo.hopper_half_angle_deg)
+        transition = max(2, math.ceil(arc / dz_shaft - 1e-9))
     lower = values["mesh.cells_hopper"]
     if lower is None:
         lower = geometric_cells(low_h, 2, values["mesh.outlet_grading"], dz_shaft)
@@ -523,6 +554,7 @@ def _mesh(
         outlet_grading=values["mesh.outlet_grading"],
         wedge_angle_deg=values["mesh.wedge_angle_deg"],
         thickness=silo.radius / radial,
+        cells_transition=transition,
     )
 
 
@@ -786,6 +818,7 @@ def load_scene(path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None
         height=values["silo.height"],
         hopper_half_angle_deg=values["silo.hopper_half_angle_deg"],
         outlet_diameter=values["silo.outlet_diameter"],
+        transition_radius=values["silo.transition_radius"],
     )
     _check_geometry(name, silo)
     mesh = _mesh(name, values, records, silo)

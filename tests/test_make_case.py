@@ -247,10 +247,12 @@ def _cells(case: Path) -> int:
 
 
 @pytest.mark.openfoam
-@pytest.mark.parametrize("which", ["paper", "slot"])
+@pytest.mark.parametrize("which", ["paper", "slot", "rounded"])
 def test_block_mesh_and_check_mesh(tmp_path: Path, which: str) -> None:
     if which == "paper":
         scene = load_scene(PAPER)
+    elif which == "rounded":
+        scene = load_scene(PAPER, {"silo.transition_radius": (1.0, "test")})
     else:
         (tmp_path / "slot.toml").write_text(SLOT)
         scene = load_scene(tmp_path / "slot.toml")
@@ -264,7 +266,7 @@ def test_block_mesh_and_check_mesh(tmp_path: Path, which: str) -> None:
     assert list(boundary) == ["wall", "top", "outlet", "front", "back", "axis"]
     for name, n in summary.patches.items():
         assert boundary[name]["nFaces"] == n, name
-    if which == "paper":
+    if which != "slot":
         assert boundary["front"]["type"] == "wedge" and boundary["axis"]["nFaces"] == 0
         text = (case / "log.checkMesh").read_text()
         assert "Wedge front with angle 2.5 degrees" in text
@@ -279,8 +281,21 @@ def test_block_mesh_and_check_mesh(tmp_path: Path, which: str) -> None:
     zs = [pt[2] for pt in points]
     assert min(zs) == pytest.approx(0.0, abs=1e-9)
     assert max(zs) == pytest.approx(scene.silo.height, rel=1e-9)
-    r_max = max(math.hypot(pt[0], pt[1]) if which == "paper" else pt[0] for pt in points)
+    r_max = max(math.hypot(pt[0], pt[1]) if which != "slot" else pt[0] for pt in points)
     assert r_max == pytest.approx(scene.silo.radius, rel=1e-6)
+    if which == "rounded":
+        # the wall's points between the tangent points lie on the arc (blockMesh's arc edge)
+        g = scene.silo
+        z_low, z_high = g.transition_zone
+        centre = (g.radius - g.transition_radius, z_high)
+        front = [
+            (math.hypot(x, y), z) for x, y, z in points if y < 0 and z_low < z < z_high
+        ]
+        on_wall = [
+            math.dist(p, centre) for p in front if math.dist(p, centre) > g.transition_radius - 1e-3
+        ]
+        assert len(on_wall) == scene.mesh.cells_transition - 1
+        assert on_wall == pytest.approx([g.transition_radius] * len(on_wall), rel=1e-6)
 
 
 @pytest.mark.openfoam

@@ -240,6 +240,58 @@ def test_wedge_vertices_and_debug_views() -> None:
     assert [name for name, _ in d["boundary"]] == ["wall", "top", "outlet", "front", "back", "axis"]
 
 
+def test_rounded_transition_section() -> None:
+    """The rounding is an arc of radius R tangent to the shaft and to the hopper wall."""
+    g = SiloGeometry("axisymmetric", 1.0, 7.0, 20.0, 0.3, transition_radius=0.5)
+    alpha = math.radians(20.0)
+    t = 0.5 * math.tan(alpha / 2)
+    assert g.transition_tangent == pytest.approx(t, rel=1e-12)
+    z_low, z_high = g.transition_zone
+    assert (z_low, z_high) == pytest.approx((g.hopper_height - t * math.cos(alpha),
+                                             g.hopper_height + t))
+    counts = MeshCounts(8, 49, 11, 2.0, 2.0, cells_transition=3)
+    quads = section(g, counts)
+    assert [q.name for q in quads] == ["hopper", "transition", "shaft"]
+    hopper, rounded, shaft = quads
+    centre = (g.radius - 0.5, z_high)
+    mid = rounded.outer_arc
+    assert mid is not None
+    # the ends and the midpoint are R from the centre; the ends lie on the straight walls
+    for p in (rounded.corners[1], rounded.corners[2], mid):
+        assert math.dist(p, centre) == pytest.approx(0.5, rel=1e-12)
+    r_b, z_b = rounded.corners[1]  # on the hopper wall r = r_out + z tan(alpha)
+    assert r_b == pytest.approx(g.outlet_radius + z_b * math.tan(alpha), rel=1e-12)
+    assert rounded.corners[2] == (g.radius, z_high)
+    assert hopper.corners[2] == rounded.corners[1] and shaft.corners[1] == rounded.corners[2]
+    bm = extrude(quads, "axisymmetric", counts)
+    assert bm.cells == counts.total == 8 * (49 + 11 + 3)
+    edges = bm.as_dict()["edges"]
+    assert edges[0::4] == ["arc", "arc"] and len(edges) == 8
+    assert "arc" in bm.summary()
+    # the sharp corner has no arc and no transition block
+    sharp = extrude(section(SiloGeometry("axisymmetric", 1.0, 7.0, 20.0, 0.3), counts),
+                    "axisymmetric", counts)
+    assert sharp.as_dict()["edges"] == [] and len(sharp.blocks) == 2
+
+
+def test_rounded_transition_in_a_scene(tmp_path: Path) -> None:
+    s = load_scene(PAPER, {"silo.transition_radius": (1.0, "test")})
+    assert s.silo.transition_radius == 1.0
+    # about the shaft's cell height along the arc (R alpha = 0.35 m; coarse cells 0.125 m)
+    assert s.mesh.cells_transition == 3
+    sharp = load_scene(PAPER)
+    assert sharp.mesh.cells_transition == 0
+    assert abs(s.mesh.total - sharp.mesh.total) <= 2 * s.mesh.cells_radial
+    with pytest.raises(SceneError, match=r"transition_radius = 20.0 m: the rounding meets"):
+        load_scene(PAPER, {"silo.transition_radius": (20.0, "test")})
+    flat = scene_file(tmp_path, BASE.replace("hopper_half_angle_deg = 20.0",
+                                             "hopper_half_angle_deg = 90.0"))
+    with pytest.raises(SceneError, match="expected 0 for a flat bottom"):
+        load_scene(flat, {"silo.transition_radius": (0.2, "test")})
+    with pytest.raises(SceneError, match=r"transition_radius = -0.1 m?.*expected >= 0"):
+        load_scene(PAPER, {"silo.transition_radius": (-0.1, "test")})
+
+
 def test_geometric_cells() -> None:
     n = geometric_cells(1.0, 2, 2.0, 0.1)
     r = 2.0 ** (1 / (n - 1))

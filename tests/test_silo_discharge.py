@@ -127,6 +127,28 @@ def test_nonlocal_strain_rate_converges_with_the_shaft_unchanged(
 
 
 @pytest.mark.openfoam
+def test_rounded_transition_relieves_the_corner(discharged: Path, tmp_path: Path) -> None:
+    """[silo] transition_radius = 1 m: the wall turns through an arc (a blockMesh arc edge)
+    instead of at a corner. It converges, its shaft agrees with Janssen as the sharp
+    corner's does, and its switch peak lies on the arc and is lower than the corner's."""
+    overrides = {**FRICTION, "silo.transition_radius": (1.0, "test")}
+    case = _run_with(tmp_path, "rounded", overrides)
+    rounded, sharp = shaft_agreement(case), shaft_agreement(discharged)
+    assert rounded.converged
+    assert abs(rounded.ratio_max - 1) < 0.02, rounded
+    assert abs(rounded.plateau_mean_ratio - sharp.plateau_mean_ratio) < 0.005
+    report = json.loads((case / "report" / "report.json").read_text())
+    z_low, z_high = json.loads((case / "scene.json").read_text())["geometry"]["transition_zone_m"]
+    assert z_high - z_low > 0.3  # R (1 + cos alpha) tan(alpha/2) = 0.34 m
+    assert z_low < report["switch_stress_peak_height_m"] < z_high
+    assert rounded.switch_stress_peak_Pa < 0.8 * sharp.switch_stress_peak_Pa, (rounded, sharp)
+    corner = "sharp shaft-hopper corner"
+    assert not any(n.startswith(corner) for n in report["notes"])
+    sharp_notes = json.loads((discharged / "report" / "report.json").read_text())["notes"]
+    assert any(n.startswith(corner) for n in sharp_notes)
+
+
+@pytest.mark.openfoam
 def test_mesh_sequence_starts_the_medium_mesh_from_the_coarse_solution(tmp_path: Path) -> None:
     """[solver] mesh_sequence: the same answer as a cold start, in fewer iterations."""
     base = {**FRICTION, "mesh.level": ("medium", "test")}
