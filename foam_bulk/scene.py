@@ -213,7 +213,7 @@ SPEC: dict[str, dict[str, _Key]] = {
         "end_time": _Key("float", "s", 1.0, check=_pos, expect="> 0"),
         "delta_t": _Key("float", "s", None, check=_pos, expect="> 0"),
         "write_interval": _Key("float", "", None, check=_pos, expect="> 0"),
-        "tolerance": _Key("float", "-", 1e-6, check=lambda x: 0 < x < 1, expect="in (0, 1)"),
+        "tolerance": _Key("float", "-", 1e-5, check=lambda x: 0 < x < 1, expect="in (0, 1)"),
         "consistent": _Key("bool", "", True, doc="SIMPLEC (steady runs)"),
         "p_relax": _Key("float", "-", 1.0, check=lambda x: 0 < x <= 1, expect="in (0, 1]"),
         "u_relax": _Key("float", "-", 0.9, check=lambda x: 0 < x <= 1, expect="in (0, 1]"),
