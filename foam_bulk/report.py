@@ -69,13 +69,15 @@ __all__ = [
     "read_case",
     "read_residuals",
     "save_json",
+    "switch_zone_top",
     "verdict",
 ]
 
 SCHEMA = "foam-bulk/report/1"
-#: height of the switch zone above the shaft-hopper transition, in shaft diameters: there
-#: the hopper's passive state disturbs the shaft's (issue 5: up to +7 % on the section's
-#: vertical stress at phi_i = 40 deg), so Janssen is compared above it as well
+#: height of the switch zone above the shaft-hopper transition (a rounded one: above the
+#: top of the rounding), in shaft diameters: there the hopper's passive state disturbs the
+#: shaft's (issue 5: up to +7 % on the section's vertical stress at phi_i = 40 deg), so
+#: Janssen is compared above it as well
 SWITCH_ZONE_DIAMETERS = 0.25
 BEVERLOO_C = 0.58
 BEVERLOO_K = 1.5
@@ -466,6 +468,11 @@ class Report:
     def transition_height_m(self) -> float:
         return self.silo.hopper_height if not self.silo.flat_bottom else 0.0
 
+    @property
+    def switch_zone_m(self) -> tuple[float, float]:
+        """Heights of the switch zone's bottom (the transition) and top [m]."""
+        return self.transition_height_m, switch_zone_top(self.silo)
+
     def en1991_loads(self, depth_m: Array) -> en1991.ShaftLoads | None:
         if self.en_params is None:
             return None
@@ -608,6 +615,13 @@ def _wall_profile(data: CaseData, rho_b: float, plane: bool) -> tuple[dict[str, 
         "shear_stress_Pa": tau[bottom][ob],
     }
     return faces, bottom_faces
+
+
+def switch_zone_top(silo: SiloGeometry) -> float:
+    """Top of the switch zone [m]: SWITCH_ZONE_DIAMETERS D above the transition, or above
+    the top of a rounded transition (where the shaft's vertical wall begins)."""
+    start = silo.transition_zone[1] if not silo.flat_bottom else 0.0
+    return start + SWITCH_ZONE_DIAMETERS * silo.diameter
 
 
 def data_transition(data: CaseData) -> float:
@@ -839,9 +853,10 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
     i_max = int(np.argmax(np.where(in_shaft, bands["vertical_stress_Pa"], -np.inf)))
     max_shaft = float(bands["vertical_stress_Pa"][i_max])
     ratio = max_shaft / mc_max if mc_max else None
-    # the same above the switch zone (SWITCH_ZONE_DIAMETERS D above the transition), where
-    # the hopper no longer disturbs the Janssen state; against Janssen at that depth
-    above = in_shaft & (bands["z_min"] >= z_t + SWITCH_ZONE_DIAMETERS * silo.diameter - 1e-9)
+    # the same above the switch zone (SWITCH_ZONE_DIAMETERS D above the transition or its
+    # rounding), where the hopper no longer disturbs the Janssen state; against Janssen at
+    # that depth
+    above = in_shaft & (bands["z_min"] >= switch_zone_top(silo) - 1e-9)
     i_above = int(np.argmax(np.where(above, bands["vertical_stress_Pa"], -np.inf)))
     max_above = float(bands["vertical_stress_Pa"][i_above]) if above.any() else None
     mc_above = None
@@ -888,6 +903,7 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
         "bulk_density_kg_m3": rho_b,
         "shaft_height_m": h_s,
         "transition_height_m": z_t,
+        "switch_zone_top_m": switch_zone_top(silo),
         "max_shaft_vertical_stress_Pa": max_shaft,
         "max_shaft_vertical_stress_height_m": float(bands["height_m"][i_max]),
         "janssen_model_consistent_max_vertical_stress_Pa": mc_max,
@@ -977,7 +993,8 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
         "beverloo_mass_flow_rate_kg_s": "kg/s",
         "ratio_to_janssen": "-",
         "ratio_to_janssen_above_switch": "- (the largest shaft stress at least "
-        f"{SWITCH_ZONE_DIAMETERS:g} D above the transition over Janssen at its depth)",
+        f"{SWITCH_ZONE_DIAMETERS:g} D above the transition, or above its rounding, over "
+        "Janssen at its depth)",
         "wall_carried_weight_fraction": "- (1 - largest shaft stress / (rho_b g h_s))",
         "janssen_wall_carried_weight_fraction": "-",
         "shaft_wall_friction_mobilised": "- (median over the shaft's wall faces of tau_w / "
@@ -1029,12 +1046,14 @@ def verdict(rep: Report) -> list[str]:
             f"the wall carries {100 * n['wall_carried_weight_fraction']:.0f} % of the shaft's "
             f"weight, Janssen {100 * n['janssen_wall_carried_weight_fraction']:.0f} %.")
     above = n.get("ratio_to_janssen_above_switch")
-    zone_top = rep.transition_height_m + SWITCH_ZONE_DIAMETERS * rep.silo.diameter
+    zone_top = rep.switch_zone_m[1]
     if (ratio is not None and above is not None
             and n["max_shaft_vertical_stress_height_m"] < zone_top):
         out.append(
-            f"That largest value lies in the switch zone ({SWITCH_ZONE_DIAMETERS:g} D above "
-            f"the transition), where the hopper disturbs the shaft; above the zone the largest "
+            f"That largest value lies in the switch zone (up to z = {zone_top:.2f} m, "
+            f"{SWITCH_ZONE_DIAMETERS:g} D above the "
+            f"{'rounded ' if rep.silo.transition_radius > 0 else ''}transition), where the "
+            "hopper disturbs the shaft; above the zone the largest "
             f"is {_kpa(n['max_shaft_vertical_stress_above_switch_Pa'])}, {above:.3g} times "
             "Janssen at its depth.")
     mob = n.get("shaft_wall_friction_mobilised")

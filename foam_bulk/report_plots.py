@@ -163,9 +163,8 @@ def _vertical_stress(rep: Report) -> Figure:
             label=f"largest in the shaft {n['max_shaft_vertical_stress_Pa'] * _KPA:.3g} kPa")
     above = n.get("max_shaft_vertical_stress_above_switch_Pa")
     if above is not None and rep.transition_height_m > 0:
-        z_t = rep.transition_height_m
-        zone = SWITCH_ZONE_DIAMETERS * rep.silo.diameter
-        ax.axhspan(rep.silo.height - z_t - zone, rep.silo.height - z_t, color="C3",
+        z_t, z_top = rep.switch_zone_m
+        ax.axhspan(rep.silo.height - z_top, rep.silo.height - z_t, color="C3",
                    alpha=0.07, lw=0, label=f"switch zone ({SWITCH_ZONE_DIAMETERS:g} D)")
         ax.plot([above * _KPA],
                 [rep.silo.height - n["max_shaft_vertical_stress_above_switch_height_m"]], "o",

@@ -129,6 +129,7 @@ def test_report_json_keys_and_units(paper_case: Path, paper_report: dict[str, An
     shaft = np.array(sec["band_bottom_m"]) >= rep["transition_height_m"] - 1e-9
     assert max(np.array(sec["vertical_stress_Pa"])[shaft]) == rep["max_shaft_vertical_stress_Pa"]
     # above the switch zone (D/4 = 0.25 m): the largest there, over Janssen at its depth
+    assert rep["switch_zone_top_m"] == pytest.approx(rep["transition_height_m"] + 0.25)
     clear = np.array(sec["band_bottom_m"]) >= rep["transition_height_m"] + 0.25 - 1e-9
     top = max(np.array(sec["vertical_stress_Pa"])[clear])
     assert rep["max_shaft_vertical_stress_above_switch_Pa"] == top

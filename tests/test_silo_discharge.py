@@ -142,6 +142,9 @@ def test_rounded_transition_relieves_the_corner(discharged: Path, tmp_path: Path
     z_low, z_high = json.loads((case / "scene.json").read_text())["geometry"]["transition_zone_m"]
     assert z_high - z_low > 0.3  # R (1 + cos alpha) tan(alpha/2) = 0.34 m
     assert z_low < report["switch_stress_peak_height_m"] < z_high
+    # the switch zone starts where the shaft's vertical wall does, at the rounding's top
+    assert report["switch_zone_top_m"] == pytest.approx(z_high + 0.25)
+    assert report["max_shaft_vertical_stress_above_switch_height_m"] >= z_high + 0.25
     assert rounded.switch_stress_peak_Pa < 0.8 * sharp.switch_stress_peak_Pa, (rounded, sharp)
     corner = "sharp shaft-hopper corner"
     assert not any(n.startswith(corner) for n in report["notes"])
