@@ -233,7 +233,10 @@ def test_history_state_carries_pe_and_restarts(tmp_path: Path) -> None:
     case.set("system/controlDict", ("startFrom",), "latestTime")
     case.solve()
     pe_after = case.field("pe", "51")
-    np.testing.assert_allclose(pe_after, 2 * pe, rtol=1e-6)
+    # one iteration carries p_e on by about a cell (the local pseudo time step); it is
+    # nearly uniform along the flow here, so it stays the doubled field to 1e-4, where a
+    # p_e not read on restart would be half of it
+    np.testing.assert_allclose(pe_after, 2 * pe, rtol=1e-4)
 
 
 def test_real_run_at_the_extremes_stays_finite(tmp_path: Path) -> None:

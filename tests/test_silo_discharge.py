@@ -20,6 +20,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ofcase import Case
+
 from foam_bulk.casewriter import write_case
 from foam_bulk.openfoam import project_root
 from foam_bulk.report import build_report, read_case, save_json
@@ -150,6 +152,32 @@ def test_rounded_transition_relieves_the_corner(discharged: Path, tmp_path: Path
     assert not any(n.startswith(corner) for n in report["notes"])
     sharp_notes = json.loads((discharged / "report" / "report.json").read_text())["notes"]
     assert any(n.startswith(corner) for n in sharp_notes)
+
+
+@pytest.mark.openfoam
+def test_history_state_enters_with_the_pressure_of_the_top_layer(tmp_path: Path) -> None:
+    """[model] state = "history": the material entering at the top brings the p_e of the
+    layer it enters (the plug-in sets the top's inflow value from the top cells' p),
+    p_e is never below p, and in the shaft, where p grows with depth along the flow, it is
+    p. (A zero-gradient top kept whatever p its cells had seen during the iterations.)"""
+    overrides = {**FRICTION, "model.state": ("history", "test"),
+                 "solver.iterations": (400, "test")}
+    case = write_case(load_scene(PAPER, overrides), tmp_path / "history").case
+    run_case(case)
+    ofcase = Case(case)
+    time = ofcase.latest_time()
+    ofcase.run("simpleFoam", "-postProcess", "-func", "writeCellCentres", "-time", time,
+               log="log.cellCentres")
+    z = ofcase.field("C", time)[:, 2]
+    rho = json.loads((case / "scene.json").read_text())["values"]["material"]["bulk_density"]
+    p_pa = ofcase.field("p", time) * rho["value"]
+    pe = ofcase.field("pe", time)
+    assert np.all(pe >= p_pa - 1e-6 * np.abs(p_pa).max())
+    top = z > z.max() - 1e-6
+    assert pe[top].max() < 1.5 * p_pa[top].max(), (pe[top], p_pa[top])
+    # mid-shaft (Janssen's p there is 0.9-1 of its asymptote and still growing downwards)
+    mid = np.abs(z - 4.0) < 0.07
+    assert np.allclose(pe[mid], p_pa[mid], rtol=0.05), (pe[mid], p_pa[mid])
 
 
 @pytest.mark.openfoam

@@ -16,9 +16,11 @@ License
 #include "fvMatrices.H"
 #include "fvmSup.H"
 #include "fvcDiv.H"
+#include "fvcSurfaceIntegrate.H"
 #include "gaussConvectionScheme.H"
 #include "upwind.H"
 #include "zeroGradientFvPatchFields.H"
+#include "inletOutletFvPatchFields.H"
 #include "fvmLaplacian.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
@@ -206,6 +208,25 @@ void Foam::viscosityModels::DruckerPragerCap::makeFields()
         else
         {
             io.readOpt() = IOobject::NO_READ;
+            // material entering (the fill's top) brings the p_e that
+            // updateHistory sets; where it leaves or slides along a wall,
+            // zero gradient. Constraint patches (wedge, empty, processor,
+            // ...) keep their own type.
+            wordList types
+            (
+                mesh.boundary().size(),
+                state_ == stateType::history
+              ? inletOutletFvPatchScalarField::typeName
+              : zeroGradientFvPatchScalarField::typeName
+            );
+            forAll(types, patchi)
+            {
+                const word& patchType = mesh.boundary()[patchi].type();
+                if (polyPatch::constraintType(patchType))
+                {
+                    types[patchi] = patchType;
+                }
+            }
             pe_.reset
             (
                 new volScalarField
@@ -213,7 +234,7 @@ void Foam::viscosityModels::DruckerPragerCap::makeFields()
                     io,
                     mesh,
                     dimensionedScalar(dimPressure, Zero),
-                    zeroGradientFvPatchScalarField::typeName
+                    types
                 )
             );
             if (state_ == stateType::history)
@@ -330,16 +351,55 @@ void Foam::viscosityModels::DruckerPragerCap::updateHistory
     const fvMesh& mesh = U_.mesh();
     volScalarField& pe = pe_.ref();
 
+    // Material entering (the fill's top) has the pressure of the layer it
+    // enters: p_e = max(p, pMin) of the boundary cells
+    volScalarField::Boundary& peBf = pe.boundaryFieldRef();
+    forAll(peBf, patchi)
+    {
+        if (isA<inletOutletFvPatchScalarField>(peBf[patchi]))
+        {
+            refCast<inletOutletFvPatchScalarField>(peBf[patchi]).refValue() =
+                max(pPa.boundaryField()[patchi].patchInternalField(), pMin_);
+        }
+    }
+
     // Carry p_e with the flow: implicit Euler in (pseudo) time with upwind
-    // convection. In a steady run deltaT is the pseudo time step of one
-    // iteration; the fixed point is the steady transport of p_e.
+    // convection. In a transient run the time step is the run's. In a steady
+    // run the pseudo time step is local, a cell's transit time (its outflow
+    // over its volume), so that p_e moves on by about a cell per iteration
+    // wherever the flow is, however slow; with deltaT (1 s) it would take the
+    // transit time of the whole silo in iterations (7000 at 1 mm/s over 7 m).
+    // A cell with almost no flow gets at most 1e6 deltaT. The fixed point is
+    // the same either way: p_e is the upwind transport of its upstream value,
+    // or p where p is larger.
     const volScalarField peOld("peOld", pe);
-    const dimensionedScalar rDeltaT
+    volScalarField rDeltaT
     (
-        "rDeltaT",
-        dimless/dimTime,
-        1.0/U_.time().deltaTValue()
+        IOobject
+        (
+            "rDeltaTpe",
+            mesh.time().timeName(),
+            mesh,
+            IOobject::NO_READ,
+            IOobject::NO_WRITE,
+            false
+        ),
+        mesh,
+        dimensionedScalar("rDeltaT", dimless/dimTime, 1.0/U_.time().deltaTValue()),
+        zeroGradientFvPatchScalarField::typeName
     );
+    if (mesh.steady())
+    {
+        // sum of |phi| over the faces is twice the outflow of an
+        // incompressible cell
+        const scalarField rTransit
+        (
+            0.5*fvc::surfaceSum(mag(phi_))().primitiveField()/mesh.V().field()
+        );
+        rDeltaT.primitiveFieldRef() =
+            max(rTransit, 1e-6/U_.time().deltaTValue());
+        rDeltaT.correctBoundaryConditions();
+    }
 
     fv::gaussConvectionScheme<scalar> convection
     (

@@ -48,8 +48,13 @@ Description
     - density: p_e is fixed by the bulk density through eq 5 inverted,
       \f$ p_e = p_0 \exp((\rho_B - \rho_{B0})/(\rho_s \Gamma)) \f$.
     - history: p_e is the largest p a material parcel has seen; it is
-      carried with the flow (upwind transport with phi, plus ddt in
-      transient runs) and p_e = max(p_e, p, pMin) after each transport step.
+      carried with the flow (upwind transport with phi, implicit Euler in
+      time: in a transient run with the run's time step, in a steady run
+      with a local pseudo time step, each cell's transit time V/outflow, so
+      that it moves on by about a cell per iteration) and
+      p_e = max(p_e, p, pMin) after each transport step. Material entering
+      through an inflow patch (inletOutlet) brings max(p, pMin) of the cells
+      it enters.
       It is the registered field "pe", written and read on restart.
 
     Whether p is kinematic (simpleFoam, pimpleFoam) or in Pa (interFoam) is
