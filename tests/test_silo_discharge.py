@@ -19,7 +19,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from ofcase import Case
 
 from foam_bulk.casewriter import write_case
