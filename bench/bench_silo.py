@@ -4,7 +4,8 @@ For the example powder with its internal friction changed to phi_i = 20, 30 and 
 (tan(phi_beta) by eq 11, the example's cohesion kept) and a cohesionless version of the
 30 deg powder, each on a friction wall (bulkFrictionWall, the wall 20 % smoother than
 the powder: tan(phi_w) = 0.8 tan(phi_beta)/sqrt(3)) and the feeder outlet, and the
-30 deg powder also on a no-slip wall, every case goes through make-case, run and report
+30 deg powder also with a rounded shaft-hopper transition (R = 2 m, twice the
+diameter: the switch converges there) and on a no-slip wall, every case goes through make-case, run and report
 (as `foam-bulk` does) and the table prints the shaft's largest section-averaged vertical
 stress, its ratio to the model-consistent Janssen value and the same above the switch
 zone (D/4 above the transition, Janssen at that depth), the mean ratio along the shaft
@@ -263,6 +264,10 @@ def main(argv: list[str] | None = None) -> int:
                 "wall.friction_angle_deg": math.degrees(math.atan(mu_w)),
             }
             series.append((f"phi_i {phi:g}{' c=0' if c0 else ''} friction", wall))
+            if phi == 30.0 and not c0:
+                # the switch at a rounded transition (R = 2 D), where it converges
+                series.append(("phi_i 30 friction rounded R 2 m",
+                               {**wall, "silo.transition_radius": 2.0}))
         material, _ = material_variant(root, 30.0, False)
         series.append(("phi_i 30 noSlip", {"material.file": str(material), "wall.type": "noSlip"}))
         for label, over in series:
