@@ -6,8 +6,8 @@ For the example powder with its internal friction changed to phi_i = 20, 30 and 
 the powder: tan(phi_w) = 0.8 tan(phi_beta)/sqrt(3)) and the feeder outlet, and the
 30 deg powder also with a rounded shaft-hopper transition (R = 2 m, twice the
 diameter: the switch converges there) and on a no-slip wall, every case goes through
-make-case, run and report (as `foam-bulk` does) and the table prints the shaft's largest section-averaged vertical
-stress, its ratio to the model-consistent Janssen value and the same above the switch
+make-case, run and report (as `foam-bulk` does) and the table prints the shaft's
+largest section-averaged vertical stress, its ratio to the model-consistent Janssen value and the same above the switch
 zone (D/4 above the transition, Janssen at that depth), the mean ratio along the shaft
 away from its ends (foam_bulk.silo_check), the switch-stress peak and its mean over the
 band D/4 either side of the transition, the iterations and the wall time; after each
