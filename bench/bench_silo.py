@@ -3,18 +3,19 @@
 For the example powder with its internal friction changed to phi_i = 20, 30 and 40 deg
 (tan(phi_beta) by eq 11, the example's cohesion kept) and a cohesionless version of the
 30 deg powder, each on a friction wall (bulkFrictionWall, the wall 20 % smoother than
-the powder: tan(phi_w) = 0.8 tan(phi_beta)/sqrt(3)) and the feeder outlet, and the
-30 deg powder also with a rounded shaft-hopper transition (R = 2 m, twice the
-diameter: the switch converges there) and on a no-slip wall, every case goes through
-make-case, run and report (as `foam-bulk` does) and the table prints the shaft's
-largest section-averaged vertical stress, its ratio to the model-consistent Janssen value and the same above the switch
-zone (D/4 above the transition, Janssen at that depth), the mean ratio along the shaft
-away from its ends (foam_bulk.silo_check), the switch-stress peak and its mean over the
-band D/4 either side of the transition, the iterations and the wall time; after each
-powder, the wall profiles' change from one mesh level to the next (shaft, hopper, switch
-band) and, when all three levels converged, Richardson extrapolation of the largest
-stress and the switch band (foam_bulk.richardson). One coarse case with a free outlet
-(p = 0) shows the creeping state. ``--keep DIR`` keeps the cases.
+the powder: tan(phi_w) = 0.8 tan(phi_beta)/sqrt(3)) and the feeder outlet, and the 30
+deg powder also with a rounded shaft-hopper transition (R = 2 m, twice the diameter: the
+switch converges there) and on a no-slip wall, every case goes through make-case, run
+and report (as `foam-bulk` does) and the table prints the shaft's largest section-
+averaged vertical stress, its ratio to the model-consistent Janssen value and the same
+above the switch zone (D/4 above the transition, Janssen at that depth), the mean ratio
+along the shaft away from its ends (foam_bulk.silo_check), the switch-stress peak and
+its mean over the band D/4 either side of the transition, the iterations and the wall
+time; after each powder, the wall profiles' change from one mesh level to the next
+(shaft, hopper, switch band) and, when all three levels converged, Richardson
+extrapolation of the largest stress and the switch band (foam_bulk.richardson). One
+coarse case with a free outlet (p = 0) shows the creeping state. ``--keep DIR`` keeps
+the cases.
 ``--sensitivity`` instead runs the paper scene at nuMax and gammaDotMin about the
 defaults and at 10 and 100 times the default eta, and prints each answer's change from
 the defaults' on the same mesh (the largest shaft stress and the wall profiles).
