@@ -1041,7 +1041,7 @@ def verdict(rep: Report) -> list[str]:
         out.append(
             f"The shaft's largest section-averaged vertical stress is "
             f"{_kpa(n['max_shaft_vertical_stress_Pa'])} at z = "
-            f"{n['max_shaft_vertical_stress_height_m']:.2f} m, {ratio:.3g} times the "
+            f"{n['max_shaft_vertical_stress_height_m']:.2f} m, {ratio:.3f} times the "
             f"model-consistent Janssen value {_kpa(mc)} ({dev:+.1f} %, {within} 5 %); "
             f"the wall carries {100 * n['wall_carried_weight_fraction']:.0f} % of the shaft's "
             f"weight, Janssen {100 * n['janssen_wall_carried_weight_fraction']:.0f} %.")
@@ -1054,7 +1054,7 @@ def verdict(rep: Report) -> list[str]:
             f"{SWITCH_ZONE_DIAMETERS:g} D above the "
             f"{'rounded ' if rep.silo.transition_radius > 0 else ''}transition), where the "
             "hopper disturbs the shaft; above the zone the largest "
-            f"is {_kpa(n['max_shaft_vertical_stress_above_switch_Pa'])}, {above:.3g} times "
+            f"is {_kpa(n['max_shaft_vertical_stress_above_switch_Pa'])}, {above:.3f} times "
             "Janssen at its depth.")
     mob = n.get("shaft_wall_friction_mobilised")
     if mob is not None:

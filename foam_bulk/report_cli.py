@@ -47,7 +47,7 @@ def headline(numbers: dict[str, object]) -> list[str]:
         f"{numbers.get('iterations')} iterations, {numbers.get('cells')} cells",
         f"shaft's largest vertical stress {kpa('max_shaft_vertical_stress_Pa')}; Janssen "
         f"(model-consistent) {kpa('janssen_model_consistent_max_vertical_stress_Pa')}; ratio "
-        + (f"{ratio:.3g}" if isinstance(ratio, float) else "n/a")
+        + (f"{ratio:.3f}" if isinstance(ratio, float) else "n/a")
         + f"; EN 1991-4 {kpa('janssen_en1991_max_vertical_stress_Pa')}",
         f"wall normal stress at the transition {kpa('transition_wall_normal_stress_Pa')}, "
         f"switch-stress peak {kpa('switch_stress_peak_Pa')}, largest "

@@ -35,6 +35,13 @@ def _num(x: Any, scale: float = 1.0, unit: str = "", digits: int = 4) -> str:
     return f"{x * scale:.{digits}g}{(' ' + unit) if unit else ''}"
 
 
+def _ratio(x: Any) -> str:
+    """A ratio to three decimals (0.998, 1.000: .3g would print 1)."""
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "n/a"
+    return f"{x:.3f}"
+
+
 def markdown(rep: Report, images: list[Path]) -> str:
     """report.md: the verdict, the headline numbers, the pictures, the notes."""
     n = rep.numbers
@@ -52,10 +59,10 @@ def markdown(rep: Report, images: list[Path]) -> str:
          f"{_num(n['max_shaft_vertical_stress_height_m'], unit='m', digits=3)}"),
         ("Janssen, model-consistent (K = 1, cohesion included), at the transition",
          _num(n["janssen_model_consistent_max_vertical_stress_Pa"], kpa, "kPa")),
-        ("ratio to Janssen", _num(n["ratio_to_janssen"], digits=3)),
+        ("ratio to Janssen", _ratio(n["ratio_to_janssen"])),
         ("the same above the switch zone (D/4 above the transition), at its depth",
          f"{_num(n.get('max_shaft_vertical_stress_above_switch_Pa'), kpa, 'kPa')}, ratio "
-         f"{_num(n.get('ratio_to_janssen_above_switch'), digits=3)}"),
+         f"{_ratio(n.get('ratio_to_janssen_above_switch'))}"),
         ("share of the shaft's weight carried by the wall (Janssen)",
          f"{_num(n['wall_carried_weight_fraction'], 100, '%', 3)} "
          f"({_num(n['janssen_wall_carried_weight_fraction'], 100, '%', 3)})"),
