@@ -165,7 +165,9 @@ def _vertical_stress(rep: Report) -> Figure:
     if above is not None and rep.transition_height_m > 0:
         z_t, z_top = rep.switch_zone_m
         ax.axhspan(rep.silo.height - z_top, rep.silo.height - z_t, color="C3",
-                   alpha=0.07, lw=0, label=f"switch zone ({SWITCH_ZONE_DIAMETERS:g} D)")
+                   alpha=0.07, lw=0,
+                   label=f"switch zone ({'rounding + ' if rep.silo.transition_radius > 0 else ''}"
+                         f"{SWITCH_ZONE_DIAMETERS:g} D)")
         ax.plot([above * _KPA],
                 [rep.silo.height - n["max_shaft_vertical_stress_above_switch_height_m"]], "o",
                 color="C3", mfc="none", ms=8, zorder=5,
