@@ -14,6 +14,7 @@ with ``force`` and only if it is a foam-bulk case (it has a ``scene.json``) or e
 from __future__ import annotations
 
 import json
+import math
 import shutil
 import tempfile
 from collections.abc import Callable, Mapping, Sequence
@@ -30,7 +31,7 @@ from foam_bulk.janssen import GRAVITY
 from foam_bulk.openfoam import PLUGIN_LIBRARY, SEQUENCE_DIR, plugin_library, project_root
 from foam_bulk.scene import Scene
 
-__all__ = ["TEMPLATES", "CaseSummary", "block_mesh", "write_case"]
+__all__ = ["TEMPLATES", "CaseSummary", "block_mesh", "outlet_patch_area", "write_case"]
 
 #: the template dictionaries and scripts
 TEMPLATES = project_root() / "templates"
@@ -170,7 +171,15 @@ def _wall_and_outlet(scene: Scene) -> tuple[dict[tuple[str, ...], Any], dict[tup
         ratio = silo.diameter / silo.outlet_diameter
         # mass conservation: shaft velocity times the area ratio (a slot: the width ratio)
         w_out = scene.outlet.shaft_velocity * (ratio if silo.shape == "plane" else ratio**2)
-        u[("boundaryField", "outlet")] = {"type": "fixedValue", "value": [0.0, 0.0, -w_out]}
+        if scene.outlet.velocity_profile == "interior":
+            # the rate only: the profile is the flow's own, scaled to the rate
+            u[("boundaryField", "outlet")] = {
+                "type": "flowRateOutletVelocity",
+                "volumetricFlowRate": w_out * outlet_patch_area(scene),
+                "value": [0.0, 0.0, -w_out],
+            }
+        else:
+            u[("boundaryField", "outlet")] = {"type": "fixedValue", "value": [0.0, 0.0, -w_out]}
         p[("boundaryField", "outlet")] = {"type": "zeroGradient"}
     return u, p
 
@@ -234,6 +243,16 @@ def write_case(
     bm = block_mesh(scene)
     patches = {name: _faces(scene, name) for name in PATCHES}
     return CaseSummary(case=case, files=files, cells=bm.cells, patches=patches)
+
+
+def outlet_patch_area(scene: Scene) -> float:
+    """Area of the mesh's outlet patch [m2]: the wedge's planar faces between its front
+    and back make a triangle of two sides r_out about the wedge angle (r_out^2 sin(angle)/2);
+    the plane silo's outlet is its half width times its thickness."""
+    silo, mesh = scene.silo, scene.mesh
+    if silo.shape == "axisymmetric":
+        return silo.outlet_radius**2 * math.sin(math.radians(mesh.wedge_angle_deg)) / 2
+    return silo.outlet_radius * mesh.thickness
 
 
 def _faces(scene: Scene, patch: str) -> int:

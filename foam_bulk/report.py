@@ -822,8 +822,9 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
     state = str(data.value("model", "state", "critical"))
     length = float(data.value("model", "length_scale", 0.0) or 0.0)
     if length > 0:
-        notes.append(f"nonlocal strain rate: [model] length_scale = {length:g} m smooths the "
-                     "strain rate of eq 2; the hopper's and the switch's stresses depend on it")
+        notes.append(f"nonlocal strain rate: [model] length_scale = {length:g} m spreads the "
+                     "flow's strain rate (eq 2 takes the larger of the local and the smoothed "
+                     "one); the hopper's and the switch's stresses depend on it")
     if not silo.flat_bottom and silo.transition_radius <= 0:
         notes.append("sharp shaft-hopper corner: the switch peak at a corner grows with the "
                      "mesh (a singularity of the model); [silo] transition_radius rounds it")

@@ -206,6 +206,14 @@ SPEC: dict[str, dict[str, _Key]] = {
             expect="> 0",
             doc="feeder: the discharge as the mean downward velocity in the shaft",
         ),
+        "velocity_profile": _Key(
+            "str",
+            "",
+            "uniform",
+            choices=("uniform", "interior"),
+            doc="feeder: uniform, straight down (fixedValue); or the rate only, the profile "
+            "from the flow above (flowRateOutletVelocity)",
+        ),
     },
     "solver": {
         "name": _Key("str", "", "simpleFoam", choices=("simpleFoam", "pimpleFoam")),
@@ -240,7 +248,7 @@ class ModelSettings:
     p_min: float  # Pa
     nu_relax: float
     write_fields: bool
-    length_scale: float = 0.0  # m: the strain rate smoothed over it (plug-in lengthScale)
+    length_scale: float = 0.0  # m: eq 2 with max(local, smoothed over it) (plug-in lengthScale)
 
 
 @dataclass(frozen=True)
@@ -259,6 +267,7 @@ class OutletSettings:
 
     type: Literal["feeder", "free"]
     shaft_velocity: float  # m/s, feeder only
+    velocity_profile: Literal["uniform", "interior"] = "uniform"  # feeder only
 
 
 @dataclass(frozen=True)
@@ -828,7 +837,9 @@ def load_scene(path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None
     notes: list[str] = []
     wall = _wall(name, values, records, notes)
     outlet = OutletSettings(
-        type=values["outlet.type"], shaft_velocity=values["outlet.shaft_velocity"]
+        type=values["outlet.type"],
+        shaft_velocity=values["outlet.shaft_velocity"],
+        velocity_profile=values["outlet.velocity_profile"],
     )
     if outlet.type == "free":
         records.pop("outlet.shaft_velocity", None)

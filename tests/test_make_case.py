@@ -9,6 +9,7 @@ import subprocess
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from foamlib import FoamFile
 
@@ -163,6 +164,33 @@ def test_friction_wall_and_free_outlet(tmp_path: Path) -> None:
     assert read(case / "0/p")["boundaryField"]["outlet"]["type"] == "fixedValue"
     active = json.loads((case / "scene.json").read_text())["model_active"]
     assert active["wall_friction"]["active"] and not active["feeder"]["active"]
+
+
+@pytest.mark.openfoam
+@pytest.mark.parametrize("shape", ["axisymmetric", "plane"])
+def test_feeder_with_the_profile_from_the_flow(tmp_path: Path, shape: str) -> None:
+    """[outlet] velocity_profile = "interior": flowRateOutletVelocity with the feeder's
+    rate, w_out times the outlet patch's area as blockMesh makes it; "uniform" (default)
+    keeps the fixed, straight-down velocity."""
+    over = {"outlet.velocity_profile": ("interior", "test"), "silo.shape": (shape, "test")}
+    scene = load_scene(PAPER, over)
+    case = write_case(scene, tmp_path / "case").case
+    outlet = read(case / "0/U")["boundaryField"]["outlet"]
+    assert outlet["type"] == "flowRateOutletVelocity"
+    ratio = scene.silo.diameter / scene.silo.outlet_diameter
+    w_out = scene.outlet.shaft_velocity * (ratio**2 if shape == "axisymmetric" else ratio)
+    run_stage(case, "blockMesh", ["blockMesh"])
+    faces = FoamFile(case / "constant/polyMesh/faces")[None]
+    points = np.asarray(FoamFile(case / "constant/polyMesh/points")[None], dtype=float)
+    patch = _boundary(case)["outlet"]
+    area = 0.0
+    for face in faces[patch["startFace"]: patch["startFace"] + patch["nFaces"]]:
+        x = points[list(face)]
+        area += 0.5 * np.linalg.norm(sum(np.cross(x[i], x[(i + 1) % len(x)])
+                                         for i in range(len(x))))
+    assert outlet["volumetricFlowRate"] == pytest.approx(w_out * area, rel=1e-9)
+    uniform = write_case(load_scene(PAPER), tmp_path / "uniform").case
+    assert read(uniform / "0/U")["boundaryField"]["outlet"]["type"] == "fixedValue"
 
 
 def test_scene_json_records_values_and_sources(paper_case: Path) -> None:

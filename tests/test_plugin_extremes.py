@@ -183,7 +183,7 @@ def helmholtz_smoothed(g: np.ndarray, length: float, dy: float) -> np.ndarray:
 def test_length_scale_smooths_the_strain_rate_by_its_helmholtz_equation(
     tmp_path: Path,
 ) -> None:
-    """lengthScale l: nu is eq 2 with the strain rate s of s - l^2 laplacian(s) = gammaDot."""
+    """lengthScale l: nu is eq 2 with max(gammaDot, s), s from s - l^2 laplacian(s) = gammaDot."""
     coeffs = {**EXTREMES["cohesive, tension"], "lengthScale": 0.005}  # two cells of 2.5 mm
     p_pa = np.linspace(100.0, 5e4, 40)
     case = prepared_case(tmp_path, p_pa, coeffs)
@@ -192,10 +192,14 @@ def test_length_scale_smooths_the_strain_rate_by_its_helmholtz_equation(
     smooth = helmholtz_smoothed(g, coeffs["lengthScale"], 0.1 / g.size)
     q0_ref, _ = q0_closed_form(p_pa, **coeffs)
     kw = {"eta": coeffs["eta"], "nuMax": coeffs["nuMax"], "gammaDotMin": coeffs["gammaDotMin"]}
-    np.testing.assert_allclose(fields["nu"], nu_closed_form(q0_ref, smooth, **kw), rtol=1e-6)
-    # and it is not the local strain rate's nu: the still plug gets a strain rate
+    rate = np.maximum(g, smooth)
+    np.testing.assert_allclose(fields["nu"], nu_closed_form(q0_ref, rate, **kw), rtol=1e-6)
+    # both branches occur: the smoothing lifts the still plug's strain rate, and where
+    # the flow strains fastest the local rate is kept (the stress stays at yield)
+    assert np.any(smooth > 1.5 * g) and np.any(g > 1.5 * smooth)
     local = nu_closed_form(q0_ref, g, **kw)
     assert np.max(np.abs(fields["nu"] / local - 1)) > 0.5
+    assert np.all(fields["nu"] <= local * (1 + 1e-6))  # it only fluidizes
 
 
 def test_pressure_in_pa_is_detected(tmp_path: Path) -> None:

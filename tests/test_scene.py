@@ -146,6 +146,10 @@ def test_cap_forced_against_the_estimate_is_noted(tmp_path: Path) -> None:
         ("[wall]\ntype = 'friction'\n", ("", ""), "needs friction_angle_deg"),
         ("[wall]\ntype = 'sticky'\n", ("", ""), "expected one of 'noSlip', 'friction'"),
         ("[outlet]\ntype = 'valve'\n", ("", ""), "expected one of 'feeder', 'free'"),
+        ("[outlet]\nvelocity_profile = 'parabolic'\n", ("", ""),
+         "expected one of 'uniform', 'interior'"),
+        ("", ("outlet_diameter = 0.3", "outlet_diameter = 0.3\ntransition_radius = -1.0"),
+         "transition_radius = -1.0"),
     ],
 )
 def test_impossible_scenes_are_refused(

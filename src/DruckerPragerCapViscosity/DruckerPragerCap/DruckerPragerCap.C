@@ -540,9 +540,12 @@ Foam::viscosityModels::DruckerPragerCap::gammaDot() const
 
     solveField(eqn, mesh, smooth.name(), "PCG", "DIC");
 
-    // the smoothing keeps the strain rate's sign; round-off must not make it
-    // negative
-    smooth.max(dimensionedScalar("zero", dimless/dimTime, Zero));
+    // at least the local rate: the smoothing spreads the flow's fluidity into
+    // the material about it but never stiffens a cell beyond its own yield
+    // (with the smoothed rate alone, cells straining faster than their
+    // surroundings carried stresses above yield and pulled the outlet into
+    // tension: the runs diverged once l was resolved by the mesh)
+    smooth = max(smooth, tlocal());
 
     return tsmooth;
 }

@@ -61,12 +61,15 @@ Description
     detected from the dimensions of the pressure field.
 
     Optionally (lengthScale l > 0, not in the paper) the strain rate in nu is
-    a nonlocal one, the local strain rate smoothed over the length l by a
+    a nonlocal one: the local strain rate smoothed over the length l by a
     Helmholtz equation with zero-gradient walls,
     \f[ \dot\gamma_l - l^2 \nabla^2 \dot\gamma_l = \dot\gamma \f]
     (solved to 1e-10 with PCG, or with the fvSolution entry gammaDotSmooth if
-    there is one). It takes the cell-sized peaks off the strain rate at the
-    plug's boundary and at wall corners; l = 0 is eq 2 as written.
+    there is one), and eq 2 takes the larger of the two,
+    \f$ \max(\dot\gamma, \dot\gamma_l) \f$. So the flow fluidizes the
+    material within about l of it (nu falls there, as the cooperative creep
+    of nonlocal granular fluidity), while the stress nowhere exceeds the
+    yield stress q0/sqrt(3) + eta gammaDot; l = 0 is eq 2 as written.
 
 Usage
     In constant/transportProperties:
@@ -254,7 +257,8 @@ private:
             const volScalarField& pe
         ) const;
 
-        //- The strain rate of eq 2 [1/s]: local, or smoothed over lengthScale
+        //- The strain rate of eq 2 [1/s]: local, or the larger of it and its
+        //  smoothing over lengthScale
         tmp<volScalarField> gammaDot() const;
 
         //- The unrelaxed viscosity; updates the written fields
