@@ -698,13 +698,16 @@ def _sections(grid: Any, rho_b: float, notes: list[str]) -> dict[str, Array]:
 
 
 def _flux_factor(grid: Any, shape: str) -> tuple[float, str]:
-    """Mesh flux -> full silo: 2 pi / wedge angle (kg/s), or 1/thickness (kg/s per m)."""
+    """Mesh flux -> full silo: 2 pi / sin(wedge angle) (kg/s), or 1/thickness (kg/s per m).
+
+    The wedge's faces are planar: its outlet is a triangle of area r^2 sin(angle)/2, not
+    the sector's r^2 angle/2, so the full circle's pi r^2 is 2 pi / sin(angle) of it."""
     pts = np.asarray(grid.points, dtype=float)
     if shape == "axisymmetric":
         off = pts[:, 0] > 1e-9 * max(float(pts[:, 0].max()), 1e-300)
         theta = np.arctan2(pts[off, 1], pts[off, 0])
         angle = float(theta.max() - theta.min())
-        return 2 * math.pi / angle, "kg/s"
+        return 2 * math.pi / math.sin(angle), "kg/s"
     thickness = float(pts[:, 1].max() - pts[:, 1].min())
     return 1.0 / thickness, "kg/(s m)"
 

@@ -174,7 +174,7 @@ def test_nonlocal_5_cm_with_the_outlet_profile_from_the_flow(
     scene = json.loads((case / "scene.json").read_text())
     rho = scene["values"]["material"]["bulk_density"]["value"]
     w = scene["values"]["outlet"]["shaft_velocity"]["value"]
-    assert report["mass_flow_rate_kg_s"] == pytest.approx(rho * w * math.pi * 0.5**2, rel=1e-3)
+    assert report["mass_flow_rate_kg_s"] == pytest.approx(rho * w * math.pi * 0.5**2, rel=1e-6)
     # the outlet's face velocities: the flow's own profile, not one value
     u_file = FoamFieldFile(case / Case(case).latest_time() / "U")
     u_face = np.asarray(u_file.boundary_field["outlet"]["value"], dtype=float)
