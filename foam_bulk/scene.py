@@ -65,6 +65,8 @@ __all__ = [
 LEVELS: dict[str, int] = {"coarse": 8, "medium": 16, "fine": 32}
 #: cell height over mean cell width in the shaft
 ASPECT = 2.0
+#: default nonlocal length of the strain rate (plug-in lengthScale), in shaft diameters
+LENGTH_SCALE_DIAMETERS = 0.05
 
 Source = str
 
@@ -163,7 +165,15 @@ SPEC: dict[str, dict[str, _Key]] = {
         "gamma_dot_min": _Key("float", "1/s", 1e-4, check=_pos, expect="> 0"),
         "p_min": _Key("float", "Pa", 0.0, check=_nonneg, expect=">= 0"),
         "nu_relax": _Key("float", "-", 0.3, check=lambda x: 0 < x <= 1, expect="in (0, 1]"),
-        "length_scale": _Key("float", "m", 0.0, check=_nonneg, expect=">= 0"),
+        "length_scale": _Key(
+            "float",
+            "m",
+            None,
+            check=_nonneg,
+            expect=">= 0",
+            doc="nonlocal strain rate (plug-in lengthScale); default a twentieth of the "
+            "shaft diameter; 0: the local eq 2",
+        ),
         "write_fields": _Key("bool", "", True),
     },
     "wall": {
@@ -209,7 +219,7 @@ SPEC: dict[str, dict[str, _Key]] = {
         "velocity_profile": _Key(
             "str",
             "",
-            "uniform",
+            "interior",
             choices=("uniform", "interior"),
             doc="feeder: uniform, straight down (fixedValue); or the rate only, the profile "
             "from the flow above (flowRateOutletVelocity)",
@@ -843,6 +853,15 @@ def load_scene(path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None
     )
     if outlet.type == "free":
         records.pop("outlet.shaft_velocity", None)
+    length_scale = values["model.length_scale"]
+    if length_scale is None:
+        length_scale = silo.diameter * LENGTH_SCALE_DIAMETERS
+        records["model.length_scale"] = Setting(
+            length_scale,
+            "m",
+            f"default: {LENGTH_SCALE_DIAMETERS:g} D (the mesh study converges with it, "
+            "through the extra-fine level; 0 for the local model)",
+        )
     rho_b, est = _bulk_density(name, values, records, material, silo, wall)
     cap, cap_why = _cap(name, values, records, material, rho_b, est, notes)
     model = ModelSettings(
@@ -854,7 +873,7 @@ def load_scene(path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None
         p_min=values["model.p_min"],
         nu_relax=values["model.nu_relax"],
         write_fields=values["model.write_fields"],
-        length_scale=values["model.length_scale"],
+        length_scale=length_scale,
     )
     solver = _solver(notes, values, records, silo, mesh, model.nu_max)
     if (rng := pe_range(material)) is not None:

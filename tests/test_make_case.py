@@ -103,7 +103,7 @@ def test_transport_properties_are_the_plugin_interface(paper_case: Path) -> None
     assert tp["DruckerPragerCapCoeffs"]["eta"] == 10.0
     assert tp["DruckerPragerCapCoeffs"]["nuMax"] == 30000.0
     assert tp["DruckerPragerCapCoeffs"]["nuRelax"] == 0.3
-    assert tp["DruckerPragerCapCoeffs"]["lengthScale"] == 0  # eq 2's local strain rate
+    assert tp["DruckerPragerCapCoeffs"]["lengthScale"] == 0.05  # default: D/20 (D = 1 m)
 
 
 def test_control_dict(paper_case: Path) -> None:
@@ -137,7 +137,8 @@ def test_block_mesh_dict_and_fields(paper_case: Path) -> None:
     assert u["wall"]["type"] == "bulkFrictionWall"  # the paper silo: a friction wall
     assert u["front"]["type"] == "wedge" and u["axis"]["type"] == "empty"
     # the feeder: the outlet discharges at 1e-3 m/s in the shaft, (D/D_o)^2 faster there
-    assert u["outlet"]["type"] == "fixedValue"
+    # on average (the profile the flow's own: flowRateOutletVelocity, the default)
+    assert u["outlet"]["type"] == "flowRateOutletVelocity"
     assert list(u["outlet"]["value"]) == pytest.approx([0.0, 0.0, -1e-3 * (1.0 / 0.3) ** 2])
     p = read(paper_case / "0/p")["boundaryField"]
     assert p["top"]["type"] == "fixedValue" and p["outlet"]["type"] == "zeroGradient"
@@ -169,9 +170,9 @@ def test_friction_wall_and_free_outlet(tmp_path: Path) -> None:
 @pytest.mark.openfoam
 @pytest.mark.parametrize("shape", ["axisymmetric", "plane"])
 def test_feeder_with_the_profile_from_the_flow(tmp_path: Path, shape: str) -> None:
-    """[outlet] velocity_profile = "interior": flowRateOutletVelocity with the feeder's
-    rate, w_out times the outlet patch's area as blockMesh makes it; "uniform" (default)
-    keeps the fixed, straight-down velocity."""
+    """[outlet] velocity_profile = "interior" (default): flowRateOutletVelocity with the
+    feeder's rate, w_out times the outlet patch's area as blockMesh makes it; "uniform"
+    is the fixed, straight-down velocity."""
     over = {"outlet.velocity_profile": ("interior", "test"), "silo.shape": (shape, "test")}
     scene = load_scene(PAPER, over)
     case = write_case(scene, tmp_path / "case").case
@@ -189,7 +190,9 @@ def test_feeder_with_the_profile_from_the_flow(tmp_path: Path, shape: str) -> No
         area += 0.5 * np.linalg.norm(sum(np.cross(x[i], x[(i + 1) % len(x)])
                                          for i in range(len(x))))
     assert outlet["volumetricFlowRate"] == pytest.approx(w_out * area, rel=1e-9)
-    uniform = write_case(load_scene(PAPER), tmp_path / "uniform").case
+    uniform = write_case(
+        load_scene(PAPER, {"outlet.velocity_profile": ("uniform", "test")}), tmp_path / "uniform"
+    ).case
     assert read(uniform / "0/U")["boundaryField"]["outlet"]["type"] == "fixedValue"
 
 

@@ -110,24 +110,39 @@ def test_stiffer_limits_than_the_defaults_leave_the_answer(
 
 
 @pytest.mark.openfoam
-def test_nonlocal_strain_rate_converges_with_the_shaft_unchanged(
+def test_the_default_nonlocal_model_against_the_local_one(
     discharged: Path, tmp_path: Path
 ) -> None:
-    """[model] length_scale = 5 cm (the plug-in's lengthScale: eq 2 with the larger of the
-    local and the smoothed strain rate): a converged discharge, in fewer iterations, whose
-    shaft is the local model's within 1 %; the fluidity it spreads reaches the switch (its
-    band moves by a few per cent), which is what it is for."""
-    overrides = {**FRICTION, "model.length_scale": (0.05, "test")}
-    case = _run_with(tmp_path, "nonlocal", overrides)
-    smooth = shaft_agreement(case)
-    notes = json.loads((case / "report" / "report.json").read_text())["notes"]
+    """The defaults, [model] length_scale = D/20 (eq 2 with the larger of the local and
+    the smoothed strain rate) and the feeder's profile from the flow, against the local
+    eq 2 with the uniform outlet: fewer iterations, the shaft the same within 1 %; the
+    fluidity it spreads reaches the switch (its band moves by a few per cent)."""
+    notes = json.loads((discharged / "report" / "report.json").read_text())["notes"]
     assert any(n.startswith("nonlocal strain rate: [model] length_scale = 0.05 m") for n in notes)
-    base = shaft_agreement(discharged)
-    assert smooth.converged and smooth.iterations < base.iterations
-    change = smooth.max_vertical_stress_Pa / base.max_vertical_stress_Pa - 1
+    local = shaft_agreement(_run_with(tmp_path, "local", {
+        **FRICTION, "model.length_scale": (0.0, "test"),
+        "outlet.velocity_profile": ("uniform", "test")}))
+    default = shaft_agreement(discharged)
+    assert local.converged and default.iterations < local.iterations
+    change = default.max_vertical_stress_Pa / local.max_vertical_stress_Pa - 1
     assert abs(change) < 0.01, change
-    assert abs(smooth.plateau_mean_ratio - base.plateau_mean_ratio) < 0.005
-    assert abs(smooth.switch_stress_band_Pa / base.switch_stress_band_Pa - 1) > 0.02
+    assert abs(default.plateau_mean_ratio - local.plateau_mean_ratio) < 0.005
+    assert abs(default.switch_stress_band_Pa / local.switch_stress_band_Pa - 1) > 0.02
+
+
+@pytest.mark.openfoam
+def test_the_feeder_sets_the_rate_and_the_flow_its_profile(discharged: Path) -> None:
+    """[outlet] velocity_profile = "interior" (default): the discharge is the feeder's rate
+    through the real outlet patch, and the outlet's face velocities are the flow's own."""
+    report = json.loads((discharged / "report" / "report.json").read_text())
+    scene = json.loads((discharged / "scene.json").read_text())
+    rho = scene["values"]["material"]["bulk_density"]["value"]
+    w = scene["values"]["outlet"]["shaft_velocity"]["value"]
+    assert report["mass_flow_rate_kg_s"] == pytest.approx(rho * w * math.pi * 0.5**2, rel=1e-6)
+    u_file = FoamFieldFile(discharged / Case(discharged).latest_time() / "U")
+    u_face = np.asarray(u_file.boundary_field["outlet"]["value"], dtype=float)
+    assert u_face.ndim == 2 and len(u_face) == 8
+    assert u_face[:, 2].max() < 0 and u_face[:, 2].max() / u_face[:, 2].min() < 0.95
 
 
 @pytest.mark.openfoam
@@ -153,33 +168,6 @@ def test_rounded_transition_relieves_the_corner(discharged: Path, tmp_path: Path
     assert not any(n.startswith(corner) for n in report["notes"])
     sharp_notes = json.loads((discharged / "report" / "report.json").read_text())["notes"]
     assert any(n.startswith(corner) for n in sharp_notes)
-
-
-@pytest.mark.openfoam
-def test_nonlocal_5_cm_with_the_outlet_profile_from_the_flow(
-    discharged: Path, tmp_path: Path
-) -> None:
-    """[model] length_scale = 5 cm (max of the local and the smoothed strain rate) with
-    [outlet] velocity_profile = "interior" (flowRateOutletVelocity): the discharge is the
-    feeder's rate through the real outlet patch, its profile is the flow's own, and the
-    shaft is Janssen's as with the local model and the uniform outlet."""
-    overrides = {**FRICTION, "model.length_scale": (0.05, "test"),
-                 "outlet.velocity_profile": ("interior", "test")}
-    case = _run_with(tmp_path, "nonlocal-interior", overrides)
-    a, base = shaft_agreement(case), shaft_agreement(discharged)
-    assert a.converged
-    assert abs(a.ratio_max - 1) < 0.02, a
-    assert abs(a.max_vertical_stress_Pa / base.max_vertical_stress_Pa - 1) < 0.01
-    report = json.loads((case / "report" / "report.json").read_text())
-    scene = json.loads((case / "scene.json").read_text())
-    rho = scene["values"]["material"]["bulk_density"]["value"]
-    w = scene["values"]["outlet"]["shaft_velocity"]["value"]
-    assert report["mass_flow_rate_kg_s"] == pytest.approx(rho * w * math.pi * 0.5**2, rel=1e-6)
-    # the outlet's face velocities: the flow's own profile, not one value
-    u_file = FoamFieldFile(case / Case(case).latest_time() / "U")
-    u_face = np.asarray(u_file.boundary_field["outlet"]["value"], dtype=float)
-    assert u_face.ndim == 2 and len(u_face) == 8
-    assert u_face[:, 2].max() < 0 and u_face[:, 2].max() / u_face[:, 2].min() < 0.95
 
 
 @pytest.mark.openfoam
