@@ -20,7 +20,8 @@ the cases.
 defaults and at 10 and 100 times the default eta, and prints each answer's change from
 the defaults' on the same mesh (the largest shaft stress and the wall profiles).
 
-Run: ``make bench-silo`` (about 25 minutes on 2 cores; ``--levels coarse,medium`` for
+Run: ``make bench-silo`` (about 8 minutes on 2 cores with the defaults, 25 with the local
+model; ``--levels coarse,medium`` for
 less); ``--set model.nu_relax=0.6`` changes a setting of every case
 (``--set solver.mesh_sequence=false`` for cold starts; the wall time of a sequenced case
 includes its coarser levels, its iterations are the finest level's).
