@@ -258,7 +258,7 @@ class ModelSettings:
     p_min: float  # Pa
     nu_relax: float
     write_fields: bool
-    length_scale: float = 0.0  # m: eq 2 with max(local, smoothed over it) (plug-in lengthScale)
+    length_scale: float  # m: eq 2 with max(local, smoothed over it) (plug-in lengthScale)
 
 
 @dataclass(frozen=True)
@@ -277,7 +277,7 @@ class OutletSettings:
 
     type: Literal["feeder", "free"]
     shaft_velocity: float  # m/s, feeder only
-    velocity_profile: Literal["uniform", "interior"] = "uniform"  # feeder only
+    velocity_profile: Literal["uniform", "interior"]  # feeder only
 
 
 @dataclass(frozen=True)
