@@ -137,7 +137,16 @@ def _solution(scene: Scene) -> dict[str | tuple[str, ...], Any]:
             ("relaxationFactors", "fields", "p"): s.p_relax,
             ("relaxationFactors", "equations", "U"): s.u_relax,
         }
-    return {("PIMPLE", "nOuterCorrectors"): s.outer_correctors}
+    piso = s.outer_correctors == 1
+    return {
+        ("PIMPLE", "nOuterCorrectors"): s.outer_correctors,
+        ("PIMPLE", "nCorrectors"): 2 if piso else 1,
+        # PISO as before issue 5's outer iterations (the measured account in the README)
+        ("PIMPLE", "consistent"): s.consistent and not piso,
+        ("PIMPLE", "residualControl", "p", "tolerance"): s.tolerance,
+        ("relaxationFactors", "fields", '"p.*"'): s.p_relax,
+        ("relaxationFactors", "equations", '"U.*"'): 1.0 if piso else s.u_relax,
+    }
 
 
 def _field_boundaries(scene: Scene) -> dict[tuple[str, ...], Any]:

@@ -121,8 +121,15 @@ def run(args: argparse.Namespace) -> int:
         signal.signal(signal.SIGTERM, previous)
     res = ", ".join(f"{k} {v:.3g}" for k, v in result.final_residuals.items() if k in JUDGED_FIELDS)
     print(f"run: {result.reason}")
+    done = f"{result.iterations} iterations"
+    if result.solver != "simpleFoam":
+        done = f"{result.iterations} time steps to t = {result.last_time or 0:g} s"
+    if result.outer_iterations:
+        o = result.outer_iterations
+        late = f", {o['steps_not_converged']} at the limit" if o["steps_not_converged"] else ""
+        done += f" ({o['total']} outer iterations, at most {o['max_per_step']} a step{late})"
     print(
-        f"  {result.iterations} iterations in {_duration(result.wall_time_s)} on {result.np} "
+        f"  {done} in {_duration(result.wall_time_s)} on {result.np} "
         f"process{'es' if result.np > 1 else ''}; final residuals {res}; see {args.case}/run.json"
     )
     return 0 if result.converged else 1

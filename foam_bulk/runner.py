@@ -88,6 +88,8 @@ _SOLVE = re.compile(
     r"^\s*(?:\w+):\s+Solving for (\w+), Initial residual = (\S+), Final residual = (\S+),"
     r" No Iterations (\d+)"
 )
+# pimpleFoam's outer iterations: "PIMPLE: iteration 3", "PIMPLE: converged in 2 iterations"
+_OUTER = re.compile(r"^PIMPLE: (?:iteration (\d+)|converged in (\d+) iterations)\s*$")
 _CONTINUITY = re.compile(r"^time step continuity errors : sum local = (\S+?),")
 _FATAL = re.compile(r"FOAM FATAL (IO )?ERROR")
 _STACK = re.compile(r"^#0\s+Foam::error::printStack")
@@ -134,6 +136,9 @@ class RunResult:
     #: the iteration at which the residuals met the tolerance; ``iterations`` is where the
     #: solver stopped after the stop signal (later on a loaded machine, more so in parallel)
     converged_at: int | None = None
+    #: pimpleFoam with outer iterations: total, largest per step, steps whose outer loop
+    #: ended at nOuterCorrectors without meeting its tolerance (None for other solvers)
+    outer_iterations: dict[str, int] | None = None
 
     def as_json(self) -> dict[str, Any]:
         def clean(x: float) -> float | str:
@@ -145,6 +150,7 @@ class RunResult:
             "reason": self.reason,
             "iterations": self.iterations,
             "converged_at_iteration": self.converged_at,
+            "outer_iterations": self.outer_iterations,
             "wall_time_s": round(self.wall_time_s, 3),
             "final_residuals": {k: clean(v) for k, v in self.final_residuals.items()},
             "judged_fields": list(JUDGED_FIELDS),
@@ -190,6 +196,10 @@ class LogState:
     tail: deque[str] = field(default_factory=lambda: deque(maxlen=40))
     fatal_lines: list[str] = field(default_factory=list)
     _in_fatal: bool = False
+    #: per complete time step with PIMPLE outer iterations: (iterations, loop converged)
+    outer: list[tuple[int, bool]] = field(default_factory=list)
+    _outer_now: int = 0
+    _outer_converged: bool = False
 
     def __post_init__(self) -> None:
         self.history = deque(maxlen=self.keep)
@@ -233,6 +243,13 @@ class LogState:
                 self.first_time = self.time
             self.iteration += 1
             return completed
+        m = _OUTER.match(text)
+        if m and self.iteration > 0:
+            if m.group(1) is not None:
+                self._outer_now = max(self._outer_now, int(m.group(1)))
+            else:
+                self._outer_converged = True
+            return False
         m = _SOLVE.match(text)
         if m and self.iteration > 0:
             name = m.group(1)
@@ -245,6 +262,9 @@ class LogState:
         return False
 
     def _close_iteration(self) -> bool:
+        if self._outer_now:
+            self.outer.append((self._outer_now, self._outer_converged))
+            self._outer_now, self._outer_converged = 0, False
         if self._continuity_now is not None:
             self.continuity.append(self._continuity_now)
             self._continuity_now = None
@@ -260,6 +280,17 @@ class LogState:
     def finish(self) -> None:
         """The log has ended: the last iteration is complete."""
         self._close_iteration()
+
+    def outer_summary(self) -> dict[str, int] | None:
+        """Outer iterations: total, largest per step and steps that ended unconverged."""
+        counts = [n for n, _ok in self.outer]
+        if not counts or max(counts) <= 1:  # PISO: pimpleFoam prints "iteration 1" alone
+            return None
+        return {
+            "total": sum(counts),
+            "max_per_step": max(counts),
+            "steps_not_converged": sum(1 for _n, ok in self.outer if not ok),
+        }
 
     @property
     def final_residuals(self) -> dict[str, float]:
@@ -709,6 +740,7 @@ def run_case(
             stages=stages,
             last_lines=lines if lines is not None else state.meaningful_lines(),
             converged_at=converged_at[0] if status == "converged" else None,
+            outer_iterations=state.outer_summary(),
         )
         _write_run_json(case, r)
         return r
@@ -792,7 +824,15 @@ def run_case(
             res = ", ".join(
                 f"{k} {s.last_complete[k]:.3g}" for k in JUDGED_FIELDS if k in s.last_complete
             )
-            raise StopRun(f"converged at iteration {s.iteration}: {res} < {tol:g}", "converged")
+            if app == "simpleFoam":
+                raise StopRun(f"converged at iteration {s.iteration}: {res} < {tol:g}",
+                              "converged")
+            # a transient run: the step's first residuals measure the change over the step
+            raise StopRun(
+                f"steady at time step {s.iteration} (t = {s.time:g} s): the step changes "
+                f"{res} < {tol:g}",
+                "converged",
+            )
         grew = s.diverging(window)
         if grew:
             raise StopRun(

@@ -25,7 +25,8 @@ A scene is a TOML file (``cases/<name>/scene.toml``)::
 
     [solver]
     name = "simpleFoam"             # or "pimpleFoam"
-    # iterations, end_time, delta_t, write_interval, tolerance, p_relax, u_relax, processors
+    # iterations, end_time, delta_t, write_interval, tolerance, p_relax, u_relax,
+    # outer_correctors, processors
 
 :func:`load_scene` checks every key (unknown keys get a did-you-mean), every value and the
 geometry, loads the material, derives what the scene leaves open (mesh counts, the bulk
@@ -235,7 +236,10 @@ SPEC: dict[str, dict[str, _Key]] = {
         "consistent": _Key("bool", "", True, doc="SIMPLEC (steady runs)"),
         "p_relax": _Key("float", "-", 1.0, check=lambda x: 0 < x <= 1, expect="in (0, 1]"),
         "u_relax": _Key("float", "-", 0.9, check=lambda x: 0 < x <= 1, expect="in (0, 1]"),
-        "outer_correctors": _Key("int", "", 1, check=lambda x: x >= 1, expect=">= 1"),
+        "outer_correctors": _Key(
+            "int", "", 100, check=lambda x: x >= 1, expect=">= 1",
+            doc="pimpleFoam: the most outer (PIMPLE) iterations of a step; 1 is PISO",
+        ),
         "processors": _Key("int", "", 1, check=lambda x: x >= 1, expect=">= 1"),
         "divergence_window": _Key("int", "iterations", 100, check=lambda x: x >= 3, expect=">= 3"),
         "mesh_sequence": _Key(
@@ -742,32 +746,37 @@ def _solver(
     silo: SiloGeometry,
     mesh: MeshCounts,
     nu_max: float,
+    outlet: OutletSettings,
 ) -> SolverSettings:
     name = values["solver.name"]
     steady = name == "simpleFoam"
+    outer = values["solver.outer_correctors"]
     if steady:
         end = float(values["solver.iterations"])
         dt = 1.0
         records.pop("solver.end_time", None)
         records.pop("solver.delta_t", None)
+        records.pop("solver.outer_correctors", None)
     else:
         end = values["solver.end_time"]
         records.pop("solver.iterations", None)
         dt = values["solver.delta_t"]
         if dt is None:
-            d_min = _smallest_cell(silo, mesh)
-            dt = float(f"{0.5 * d_min**2 / nu_max:.3g}")
-            records["solver.delta_t"] = Setting(
-                dt,
-                "s",
-                f"derived: 0.5 dx_min^2/nuMax with dx_min = {d_min:.4g} m (explicit viscous term)",
-            )
-    if not steady:
+            dt, why = _time_step(silo, mesh, nu_max, outlet, end, outer)
+            records["solver.delta_t"] = Setting(dt, "s", why)
+    if not steady and outer == 1:
         notes.append(
-            f"[solver] {name}: the explicit part of the viscous term is stable only for "
-            f"dt below about dx_min^2/nuMax (nuMax {nu_max:g} m2/s), so end_time {end:g} s "
-            f"at dt {dt:g} s is {end / dt:.3g} steps; the discharge state itself is what "
-            "simpleFoam computes (README: Transient runs)"
+            f"[solver] {name} with outer_correctors = 1 (PISO): the explicit part of the "
+            f"viscous term is stable only for dt below about dx_min^2/nuMax (nuMax {nu_max:g} "
+            f"m2/s), so end_time {end:g} s at dt {dt:g} s is {end / dt:.3g} steps; with outer "
+            "iterations (the default, 100) any step is stable (README: Transient runs)"
+        )
+    elif not steady:
+        notes.append(
+            f"[solver] {name}: up to {outer} outer (PIMPLE) iterations per step, each step "
+            f"converged to the tolerance, so the step is free of the explicit viscous limit; "
+            f"end_time {end:g} s at dt {dt:g} s is {end / dt:.3g} steps, and foam-bulk run stops "
+            "once the discharge is steady (README: Transient runs)"
         )
     interval = values["solver.write_interval"]
     if interval is not None and abs(end / interval - round(end / interval)) > 1e-9:
@@ -790,10 +799,50 @@ def _solver(
         consistent=values["solver.consistent"],
         p_relax=values["solver.p_relax"],
         u_relax=values["solver.u_relax"],
-        outer_correctors=values["solver.outer_correctors"],
+        outer_correctors=outer,
         processors=values["solver.processors"],
         divergence_window=values["solver.divergence_window"],
         mesh_sequence=values["solver.mesh_sequence"],
+    )
+
+
+#: Courant number of the derived pimpleFoam time step at the outlet's mean velocity
+COURANT = 0.5
+#: the derived time step makes at least this many steps of the run
+MIN_STEPS = 10
+
+
+def _time_step(
+    silo: SiloGeometry, mesh: MeshCounts, nu_max: float, outlet: OutletSettings,
+    end_time: float, outer: int,
+) -> tuple[float, str]:
+    """The derived pimpleFoam time step [s] and where it came from.
+
+    With outer iterations the step is bound by nothing numerical (measured: bench-transient,
+    0.001 to 100 s give the steady stresses), so it is the transport's: Courant number
+    COURANT at the outlet's mean velocity, w_out for a feeder, sqrt(g D_out) (Beverloo's
+    scale) for a free outlet, and at most a tenth of the run. With one outer iteration
+    (PISO) it is the explicit viscous term's limit, 0.5 dx_min^2/nuMax.
+    """
+    d_min = _smallest_cell(silo, mesh)
+    if outer == 1:
+        dt = float(f"{0.5 * d_min**2 / nu_max:.3g}")
+        return dt, (
+            f"derived: 0.5 dx_min^2/nuMax with dx_min = {d_min:.4g} m (explicit viscous term, "
+            "outer_correctors = 1)"
+        )
+    if outlet.type == "feeder":
+        ratio = silo.diameter / silo.outlet_diameter
+        speed = outlet.shaft_velocity * (ratio if silo.shape == "plane" else ratio**2)
+        what = f"the feeder's outlet velocity {speed:.3g} m/s"
+    else:
+        speed = math.sqrt(janssen.GRAVITY * silo.outlet_diameter)
+        what = f"sqrt(g D_out) = {speed:.3g} m/s (free outlet)"
+    courant = COURANT * d_min / speed
+    dt = float(f"{min(courant, end_time / MIN_STEPS):.3g}")
+    limit = "" if courant <= end_time / MIN_STEPS else f", capped at end_time/{MIN_STEPS}"
+    return dt, (
+        f"derived: Courant {COURANT:g} at {what} with dx_min = {d_min:.4g} m{limit}"
     )
 
 
@@ -875,7 +924,7 @@ def load_scene(path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None
         write_fields=values["model.write_fields"],
         length_scale=length_scale,
     )
-    solver = _solver(notes, values, records, silo, mesh, model.nu_max)
+    solver = _solver(notes, values, records, silo, mesh, model.nu_max, outlet)
     if (rng := pe_range(material)) is not None:
         lo, hi = rng
         if est.sigma_max > hi or est.sigma_mean < lo:

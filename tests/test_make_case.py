@@ -244,6 +244,12 @@ def test_cli_summary(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None
     assert cd["application"] == "pimpleFoam" and cd["writeControl"] == "adjustableRunTime"
     fv = read(tmp_path / "c" / "system/fvSolution")
     assert "PIMPLE" in fv and "SIMPLE" not in fv
+    # outer iterations, nu in each, every step converged to the tolerance (issue 5)
+    pimple = fv["PIMPLE"]
+    assert pimple["nOuterCorrectors"] == 100 and pimple["nCorrectors"] == 1
+    assert pimple["turbOnFinalIterOnly"] is False and pimple["consistent"] is True
+    assert pimple["residualControl"]["p"]["tolerance"] == 1e-5
+    assert fv["relaxationFactors"]["equations"]['"U.*"'] == 0.9
     assert read(tmp_path / "c" / "system/fvSchemes")["ddtSchemes"]["default"] == "Euler"
 
 

@@ -379,12 +379,14 @@ def test_bad_mesh_fails_clearly(tmp_path: Path) -> None:
 def test_pimple_bounded_run(tmp_path: Path) -> None:
     extra = (
         "[solver]\nname = 'pimpleFoam'\ndelta_t = 1e-5\nend_time = 3e-4\n"
-        "write_interval = 1e-4\ntolerance = 1e-12\n"
+        "write_interval = 1e-4\ntolerance = 1e-12\nouter_correctors = 3\n"
     )
     case = make(tmp_path, extra)
     seen: list[Progress] = []
     result = run_case(case, progress=seen.append)
     assert result.status == "finished" and result.solver == "pimpleFoam"
     assert result.iterations == 30 and result.last_time == pytest.approx(3e-4)
+    # three outer iterations a step, none meeting a tolerance of 1e-12
+    assert result.outer_iterations == {"total": 90, "max_per_step": 3, "steps_not_converged": 30}
     assert (case / "0.0003" / "U").is_file()
     assert seen[-1].fraction == pytest.approx(1.0) and seen[-1].end_time == pytest.approx(3e-4)

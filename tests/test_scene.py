@@ -197,16 +197,36 @@ def test_cohesion_that_carries_the_weight_needs_a_bulk_density(tmp_path: Path) -
 
 
 def test_pimple_time_step_is_derived(tmp_path: Path) -> None:
-    s = load_scene(scene_file(tmp_path, BASE, "[solver]\nname = 'pimpleFoam'\nend_time = 0.01\n"))
-    assert not s.solver.steady
-    assert 0 < s.solver.delta_t < 1e-3
-    assert "dx_min^2/nuMax" in s.records["solver.delta_t"].source
+    s = load_scene(scene_file(tmp_path, BASE, "[solver]\nname = 'pimpleFoam'\nend_time = 100.0\n"))
+    assert not s.solver.steady and s.solver.outer_correctors == 100
     assert "solver.iterations" not in s.records
-    # the note says how many steps the run is, from the step make-case chose
+    # outer iterations: Courant 0.5 at the feeder's outlet velocity (shaft velocity x area ratio)
+    w_out = s.outlet.shaft_velocity * (s.silo.diameter / s.silo.outlet_diameter) ** 2
+    d_min = float(s.records["solver.delta_t"].source.split("dx_min = ")[1].split()[0])
+    assert s.solver.delta_t == pytest.approx(0.5 * d_min / w_out, rel=2e-3)
+    assert "Courant 0.5" in s.records["solver.delta_t"].source
     note = next(n for n in s.notes if n.startswith("[solver] pimpleFoam"))
-    assert f"{0.01 / s.solver.delta_t:.3g} steps" in note
+    assert f"{100 / s.solver.delta_t:.3g} steps" in note and "outer (PIMPLE)" in note
+    # a short run: at least ten steps
+    pimple = "[solver]\nname = 'pimpleFoam'\n"
+    short = load_scene(scene_file(tmp_path, BASE, pimple + "end_time = 0.5\n"))
+    assert short.solver.delta_t == pytest.approx(0.05)
+    assert "capped at end_time/10" in short.records["solver.delta_t"].source
+    # a free outlet: Beverloo's velocity scale sqrt(g D_out)
+    free = load_scene(scene_file(tmp_path, BASE, "[outlet]\ntype = 'free'\n" + pimple
+                                 + "end_time = 100.0\n"))
+    assert free.solver.delta_t == pytest.approx(
+        0.5 * d_min / math.sqrt(9.81 * s.silo.outlet_diameter), rel=2e-3)
+    # PISO (one outer iteration): the explicit viscous term's limit 0.5 dx_min^2/nuMax
+    piso = load_scene(scene_file(tmp_path, BASE, "[solver]\nname = 'pimpleFoam'\nend_time = 0.01\n"
+                                 "outer_correctors = 1\n"))
+    assert piso.solver.delta_t == pytest.approx(0.5 * d_min**2 / piso.model.nu_max, rel=2e-3)
+    assert "dx_min^2/nuMax" in piso.records["solver.delta_t"].source
+    note = next(n for n in piso.notes if n.startswith("[solver] pimpleFoam"))
+    assert f"{0.01 / piso.solver.delta_t:.3g} steps" in note and "PISO" in note
     steady = load_scene(scene_file(tmp_path, BASE))
     assert not any(n.startswith("[solver] simpleFoam") for n in steady.notes)
+    assert "solver.outer_correctors" not in steady.records
 
 
 def test_flat_bottom_and_plane_sections() -> None:

@@ -23,11 +23,12 @@ from foamlib import FoamFieldFile
 from ofcase import Case
 
 from foam_bulk.casewriter import write_case
+from foam_bulk.errors import RunError
 from foam_bulk.openfoam import project_root
 from foam_bulk.report import build_report, read_case, save_json
 from foam_bulk.runner import run_case
 from foam_bulk.scene import load_scene
-from foam_bulk.silo_check import shaft_agreement
+from foam_bulk.silo_check import shaft_agreement, wall_profile_change
 
 PAPER = project_root() / "cases" / "paper-silo" / "scene.toml"
 
@@ -221,3 +222,40 @@ def test_mesh_sequence_starts_the_medium_mesh_from_the_coarse_solution(tmp_path:
     # --clean starts again from the case's own 0/ (and maps again)
     run_case(case, clean=True)
     assert json.loads((case / "run.json").read_text())["converged"]
+
+
+@pytest.mark.openfoam
+def test_transient_from_rest_reaches_the_steady_discharge(
+    discharged: Path, tmp_path: Path
+) -> None:
+    """pimpleFoam, the same scene, from rest (U = 0, p = 0), at make-case's time step
+    (Courant 0.5 at the outlet: 0.1 s here, 3.6e7 times the explicit viscous limit
+    0.5 dx_min^2/nuMax): with outer iterations every step is converged, so the run is
+    stable and ends steady, with the stresses of simpleFoam's discharge. The same step
+    in PISO mode (outer_correctors = 1) does not survive."""
+    over = {**FRICTION, "solver.name": ("pimpleFoam", "test"), "solver.end_time": (3.0, "test")}
+    scene = load_scene(PAPER, over)
+    piso_dt = load_scene(PAPER, {**over, "solver.outer_correctors": (1, "test")}).solver.delta_t
+    assert scene.solver.delta_t > 1e6 * piso_dt
+    case = _run_with(tmp_path, "transient", over)
+    run = json.loads((case / "run.json").read_text())
+    assert run["status"] == "converged" and run["reason"].startswith("steady at time step")
+    assert run["iterations"] < 20 and run["last_time"] < 2.0
+    outer = run["outer_iterations"]
+    assert outer["total"] > run["iterations"] and outer["max_per_step"] <= 100
+    transient, steady = shaft_agreement(case), shaft_agreement(discharged)
+    change = transient.max_vertical_stress_Pa / steady.max_vertical_stress_Pa - 1
+    assert abs(change) < 1e-3, change
+    assert transient.switch_stress_peak_Pa == pytest.approx(steady.switch_stress_peak_Pa, rel=5e-3)
+    walls = wall_profile_change(case, discharged)
+    assert max(walls.shaft_normal, walls.hopper_normal, walls.hopper_shear) < 0.01, walls
+    # PISO at the same step, 30 steps: the explicit viscous term does not settle (measured:
+    # 3.9 times the steady stress at 3 s), or blows up
+    piso = {**over, "solver.outer_correctors": (1, "test"),
+            "solver.delta_t": (scene.solver.delta_t, "test")}
+    try:
+        left = shaft_agreement(_run_with(tmp_path, "piso", piso))
+    except RunError:
+        return
+    assert not left.converged
+    assert abs(left.max_vertical_stress_Pa / steady.max_vertical_stress_Pa - 1) > 0.1

@@ -41,10 +41,11 @@ from foam_bulk.study import (
 
 SCENE = MINIMAL_SCENE
 
-#: pimpleFoam at a time step four orders of magnitude above the explicit viscous term's
-#: limit dt < dy^2/nuMax (issue 5): overflows within a few hundred steps
+#: pimpleFoam in PISO mode (one outer iteration) at a time step four orders of magnitude
+#: above the explicit viscous term's limit dt < dy^2/nuMax (issue 5): overflows within a
+#: few hundred steps
 DIVERGING = ("[model]\nnu_relax = 1.0\n[solver]\nname = 'pimpleFoam'\ndelta_t = 0.01\n"
-             "end_time = 1000.0\n")
+             "end_time = 1000.0\nouter_correctors = 1\n")
 
 
 def scene_file(tmp_path: Path, extra: str = "[solver]\niterations = 300\n") -> Path:
