@@ -67,6 +67,27 @@ def material_variant(dest: Path, phi_i_deg: float, cohesionless: bool) -> tuple[
     return path, float(dp["tan_phi_beta"])
 
 
+def powder_series(root: Path) -> list[tuple[str, dict[str, object]]]:
+    """The benchmark's powders and walls (labels and scene overrides), materials in root."""
+    series: list[tuple[str, dict[str, object]]] = []
+    for phi, c0 in [(30.0, False), (20.0, False), (40.0, False), (30.0, True)]:
+        material, tb = material_variant(root, phi, c0)
+        mu_w = 0.8 * tb / math.sqrt(3)
+        wall = {
+            "material.file": str(material),
+            "wall.type": "friction",
+            "wall.friction_angle_deg": math.degrees(math.atan(mu_w)),
+        }
+        series.append((f"phi_i {phi:g}{' c=0' if c0 else ''} friction", wall))
+        if phi == 30.0 and not c0:
+            # the switch at a rounded transition (R = 2 D), where it converges
+            series.append(("phi_i 30 friction rounded R 2 m",
+                           {**wall, "silo.transition_radius": 2.0}))
+    material, _ = material_variant(root, 30.0, False)
+    series.append(("phi_i 30 noSlip", {"material.file": str(material), "wall.type": "noSlip"}))
+    return series
+
+
 HEADER = (
     f"  {'case':34s} {'cells':>6s} {'conv':>5s} {'max sv Pa':>9s} {'Janssen':>9s}"
     f" {'ratio':>6s} {'above':>6s} {'shaft':>6s} {'switch Pa':>9s} {'band Pa':>8s} {'iters':>6s}"
@@ -256,22 +277,7 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="bench-silo-") as tmp:
         root = Path(tmp) if args.keep is None else args.keep
         root.mkdir(parents=True, exist_ok=True)
-        series: list[tuple[str, dict[str, object]]] = []
-        for phi, c0 in [(30.0, False), (20.0, False), (40.0, False), (30.0, True)]:
-            material, tb = material_variant(root, phi, c0)
-            mu_w = 0.8 * tb / math.sqrt(3)
-            wall = {
-                "material.file": str(material),
-                "wall.type": "friction",
-                "wall.friction_angle_deg": math.degrees(math.atan(mu_w)),
-            }
-            series.append((f"phi_i {phi:g}{' c=0' if c0 else ''} friction", wall))
-            if phi == 30.0 and not c0:
-                # the switch at a rounded transition (R = 2 D), where it converges
-                series.append(("phi_i 30 friction rounded R 2 m",
-                               {**wall, "silo.transition_radius": 2.0}))
-        material, _ = material_variant(root, 30.0, False)
-        series.append(("phi_i 30 noSlip", {"material.file": str(material), "wall.type": "noSlip"}))
+        series = powder_series(root)
         for label, over in series:
             if args.only not in label:
                 continue
@@ -291,7 +297,7 @@ def main(argv: list[str] | None = None) -> int:
                 plot_levels(cases, png, f"paper silo, {label}: every mesh level")
                 print(f"    picture: {png}", flush=True)
         over = {
-            "material.file": str(material),
+            "material.file": str(material_variant(root, 30.0, False)[0]),
             "outlet.type": "free",
             "wall.type": "noSlip",
             "mesh.level": "coarse",

@@ -883,7 +883,8 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
     shaft_faces = wall_faces["part"] == "shaft"
     if wall_law is not None and shaft_faces.any():
         strength = wall_law.cohesion + wall_law.slope * np.maximum(sn[shaft_faces], 0.0)
-        mobilised = float(np.median(tw[shaft_faces] / np.maximum(strength, 1e-300)))
+        with np.errstate(over="ignore", invalid="ignore"):  # a blown-up run's fields
+            mobilised = float(np.median(tw[shaft_faces] / np.maximum(strength, 1e-300)))
 
     # discharge
     factor, unit = _flux_factor(data.internal, silo.shape)
