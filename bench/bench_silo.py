@@ -21,8 +21,8 @@ defaults and at 10 and 100 times the default eta, and prints each answer's chang
 the defaults' on the same mesh (the largest shaft stress and the wall profiles).
 
 Run: ``make bench-silo`` (about 8 minutes on 2 cores with the defaults, 25 with the local
-model; ``--levels coarse,medium`` for
-less); ``--set model.nu_relax=0.6`` changes a setting of every case
+model; ``--levels coarse,medium`` for less, ``--levels medium,fine,xfine`` for the
+extra-fine level, about 30,000 cells, Richardson on the three finest); ``--set model.nu_relax=0.6`` changes a setting of every case
 (``--set solver.mesh_sequence=false`` for cold starts; the wall time of a sequenced case
 includes its coarser levels, its iterations are the finest level's).
 """
@@ -47,7 +47,7 @@ from foam_bulk.openfoam import project_root
 from foam_bulk.report import build_report, read_case, save_json
 from foam_bulk.richardson import grid_convergence
 from foam_bulk.runner import run_case
-from foam_bulk.scene import load_scene, sequence_scenes
+from foam_bulk.scene import LEVELS, load_scene, sequence_scenes
 from foam_bulk.silo_check import shaft_agreement, wall_profile_change
 from foam_bulk.study import parse_set
 
@@ -133,7 +133,7 @@ def one(
 def mesh_changes(cases: dict[str, Path]) -> str:
     """The wall profiles' change from one mesh level to the next (relative L2)."""
     parts = []
-    levels = [lv for lv in ("coarse", "medium", "fine") if lv in cases]
+    levels = [lv for lv in LEVELS if lv in cases]
     for a, b in itertools.pairwise(levels):
         c = wall_profile_change(cases[b], cases[a])
         parts.append(
@@ -145,9 +145,9 @@ def mesh_changes(cases: dict[str, Path]) -> str:
 
 
 def richardson_line(cases: dict[str, Path]) -> str | None:
-    """Richardson extrapolation (foam_bulk.richardson) of the largest shaft stress and the
-    switch band from the three levels, or None unless all three converged."""
-    runs = [shaft_agreement(cases[lv]) for lv in ("coarse", "medium", "fine") if lv in cases]
+    """Richardson extrapolation (foam_bulk.richardson) of the largest shaft stress, the
+    switch peak and band from the three finest levels, or None unless all three converged."""
+    runs = [shaft_agreement(cases[lv]) for lv in LEVELS if lv in cases][-3:]
     if len(runs) != 3 or not all(a.converged for a in runs):
         return None
     cells = [a.cells for a in runs]
@@ -156,6 +156,7 @@ def richardson_line(cases: dict[str, Path]) -> str | None:
     above = [a.ratio_above_switch for a in runs]
     if all(r is not None for r in above):
         quantities.append(("ratio above switch", [float(r or 0.0) for r in above], ""))
+    quantities.append(("switch peak", [a.switch_stress_peak_Pa for a in runs], "Pa"))
     quantities.append(("switch band", [a.switch_stress_band_Pa for a in runs], "Pa"))
     for name, values, unit in quantities:
         g = grid_convergence(values, cells)
