@@ -830,7 +830,8 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
                      "one); the hopper's and the switch's stresses depend on it")
     if not silo.flat_bottom and silo.transition_radius <= 0:
         notes.append("sharp shaft-hopper corner: the switch peak at a corner grows with the "
-                     "mesh (a singularity of the model); [silo] transition_radius rounds it")
+                     "mesh (a singularity of the model; the mean over the switch band "
+                     "converges, at first order); [silo] transition_radius rounds it")
     wall_type, mu_w, adhesion = _wall_condition(data)
     p_e = None
     if state != "critical":

@@ -829,7 +829,7 @@ def run_case(
                               "converged")
             # a transient run: the step's first residuals measure the change over the step
             raise StopRun(
-                f"steady at time step {s.iteration} (t = {s.time:g} s): the step changes "
+                f"steady at time step {s.iteration} (t = {s.time or 0:g} s): the step changes "
                 f"{res} < {tol:g}",
                 "converged",
             )
