@@ -243,6 +243,8 @@ def test_transient_from_rest_reaches_the_steady_discharge(
     assert run["iterations"] < 20 and run["last_time"] < 2.0
     outer = run["outer_iterations"]
     assert outer["total"] > run["iterations"] and outer["max_per_step"] <= 100
+    # only the first steps from rest use all 100 outer iterations; the rest converge
+    assert outer["steps_not_converged"] < run["iterations"] / 2, outer
     transient, steady = shaft_agreement(case), shaft_agreement(discharged)
     change = transient.max_vertical_stress_Pa / steady.max_vertical_stress_Pa - 1
     assert abs(change) < 1e-3, change
