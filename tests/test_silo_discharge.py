@@ -261,3 +261,41 @@ def test_transient_from_rest_reaches_the_steady_discharge(
         return
     assert not left.converged
     assert abs(left.max_vertical_stress_Pa / steady.max_vertical_stress_Pa - 1) > 0.1
+
+
+@pytest.mark.openfoam
+def test_transient_history_carries_pe_with_the_material(
+    discharged: Path, tmp_path: Path
+) -> None:
+    """[model] state = "history" in pimpleFoam: each step carries p_e over dt once,
+    whatever the number of outer iterations. A step of the p_e field (2 kPa more above
+    z = 4 m) moves down with the shaft's plug, about u dt = 0.1 m (0.8 cells) in one
+    step of 100 s, not 20 times as far (one pass per outer iteration, 2 m)."""
+    over = {**FRICTION, "model.state": ("history", "test"),
+            "solver.name": ("pimpleFoam", "test"), "solver.delta_t": (100.0, "test"),
+            "solver.end_time": (100.0, "test"), "solver.write_interval": (100.0, "test"),
+            "solver.outer_correctors": (20, "test"), "solver.tolerance": (1e-12, "test")}
+    case = write_case(load_scene(PAPER, over), tmp_path / "history").case
+    source = discharged / Case(discharged).latest_time()
+    for name in ("U", "p"):
+        (case / "0" / name).write_text((source / name).read_text())
+    run_case(case)
+    ofcase = Case(case)
+    ofcase.run("pimpleFoam", "-postProcess", "-func", "writeCellCentres", "-time", "100",
+               log="log.cellCentres")
+    z = ofcase.field("C", "100")[:, 2]
+    with FoamFieldFile(case / "100" / "pe") as f:
+        pe = np.asarray(f.internal_field, dtype=float)
+        f.internal_field = np.where(z > 4.0, pe + 2000.0, pe)
+    ofcase.set("system/controlDict", ("endTime",), 200.0)
+    result = run_case(case, resume=True)
+    assert result.outer_iterations is not None and result.outer_iterations["max_per_step"] == 20
+    rho = json.loads((case / "scene.json").read_text())["values"]["material"]["bulk_density"]
+    excess = ofcase.field("pe", "200") - ofcase.field("p", "200") * rho["value"]
+    # above 2 m (the shaft's p grows downwards there, so p_e is p but for the step);
+    # lower down p_e keeps the larger p of the shaft by itself
+    front = z[(excess > 500.0) & (z > 2.0)].min()
+    dz = np.diff(np.unique(np.round(z[z > 3.0], 6))).min()
+    start = z[z > 4.0].min()  # the lowest cell of the step
+    # implicit upwind at 0.8 cells a step: the cell below gets about 0.44 of the step
+    assert start - 2.5 * dz < front < start - 0.5 * dz, (front, start, dz)

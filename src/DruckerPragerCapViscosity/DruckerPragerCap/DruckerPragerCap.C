@@ -364,15 +364,17 @@ void Foam::viscosityModels::DruckerPragerCap::updateHistory
     }
 
     // Carry p_e with the flow: implicit Euler in (pseudo) time with upwind
-    // convection. In a transient run the time step is the run's. In a steady
-    // run the pseudo time step is local, a cell's transit time (its outflow
-    // over its volume), so that p_e moves on by about a cell per iteration
-    // wherever the flow is, however slow; with deltaT (1 s) it would take the
-    // transit time of the whole silo in iterations (7000 at 1 mm/s over 7 m).
-    // A cell with almost no flow gets at most 1e6 deltaT. The fixed point is
-    // the same either way: p_e is the upwind transport of its upstream value,
-    // or p where p is larger.
-    const volScalarField peOld("peOld", pe);
+    // convection. In a transient run the time step is the run's and starts
+    // from the last step's p_e (its old time), so that each outer (PIMPLE)
+    // iteration of a step carries p_e over dt from the same start, not over
+    // one more dt each. In a steady run the pseudo time step is local, a
+    // cell's transit time (its outflow over its volume), so that p_e moves on
+    // by about a cell per iteration wherever the flow is, however slow; with
+    // deltaT (1 s) it would take the transit time of the whole silo in
+    // iterations (7000 at 1 mm/s over 7 m). A cell with almost no flow gets at
+    // most 1e6 deltaT. The fixed point is the same either way: p_e is the
+    // upwind transport of its upstream value, or p where p is larger.
+    const volScalarField peOld("peOld", mesh.steady() ? pe : pe.oldTime());
     volScalarField rDeltaT
     (
         IOobject
