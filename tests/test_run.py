@@ -307,6 +307,9 @@ def test_ctrl_c_stops_cleanly_and_keeps_what_was_written(tmp_path: Path, sig: in
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        # a terminal's Ctrl-C: a background job (`make test &`) starts with SIGINT ignored,
+        # and Python keeps that, so the run would never see the signal sent below
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     _wait_for_iterations(case, proc, 50)
     proc.send_signal(sig)
