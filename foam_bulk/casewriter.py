@@ -29,7 +29,7 @@ from foam_bulk.errors import CaseExistsError, SceneError
 from foam_bulk.geometry import PATCHES, BlockMesh, extrude, section
 from foam_bulk.janssen import GRAVITY
 from foam_bulk.openfoam import PLUGIN_LIBRARY, SEQUENCE_DIR, plugin_library, project_root
-from foam_bulk.scene import Scene
+from foam_bulk.scene import Scene, feeder_outlet_velocity
 
 __all__ = ["TEMPLATES", "CaseSummary", "block_mesh", "outlet_patch_area", "write_case"]
 
@@ -176,10 +176,7 @@ def _wall_and_outlet(scene: Scene) -> tuple[dict[tuple[str, ...], Any], dict[tup
     else:
         u[("boundaryField", "wall", "type")] = wall.type
     if scene.outlet.type == "feeder":
-        silo = scene.silo
-        ratio = silo.diameter / silo.outlet_diameter
-        # mass conservation: shaft velocity times the area ratio (a slot: the width ratio)
-        w_out = scene.outlet.shaft_velocity * (ratio if silo.shape == "plane" else ratio**2)
+        w_out = feeder_outlet_velocity(scene.silo, scene.outlet)
         if scene.outlet.velocity_profile == "interior":
             # the rate only: the profile is the flow's own, scaled to the rate
             u[("boundaryField", "outlet")] = {

@@ -57,6 +57,7 @@ __all__ = [
     "Scene",
     "Setting",
     "SolverSettings",
+    "feeder_outlet_velocity",
     "load_scene",
     "pe_range",
     "sequence_scenes",
@@ -807,6 +808,13 @@ def _solver(
     )
 
 
+def feeder_outlet_velocity(silo: SiloGeometry, outlet: OutletSettings) -> float:
+    """The feeder's mean outlet velocity [m/s]: mass conservation, the shaft velocity times
+    the area ratio (a slot: the width ratio)."""
+    ratio = silo.diameter / silo.outlet_diameter
+    return outlet.shaft_velocity * (ratio if silo.shape == "plane" else ratio**2)
+
+
 #: Courant number of the derived pimpleFoam time step at the outlet's mean velocity
 COURANT = 0.5
 #: the derived time step makes at least this many steps of the run
@@ -820,7 +828,7 @@ def _time_step(
     """The derived pimpleFoam time step [s] and where it came from.
 
     With outer iterations the step is bound by nothing numerical (measured: bench-transient,
-    0.001 to 100 s give the steady stresses), so it is the transport's: Courant number
+    0.01 to 100 times this step end at the same stresses), so it is the transport's: Courant number
     COURANT at the outlet's mean velocity, w_out for a feeder, sqrt(g D_out) (Beverloo's
     scale) for a free outlet, and at most a tenth of the run. With one outer iteration
     (PISO) it is the explicit viscous term's limit, 0.5 dx_min^2/nuMax.
@@ -833,8 +841,7 @@ def _time_step(
             "outer_correctors = 1)"
         )
     if outlet.type == "feeder":
-        ratio = silo.diameter / silo.outlet_diameter
-        speed = outlet.shaft_velocity * (ratio if silo.shape == "plane" else ratio**2)
+        speed = feeder_outlet_velocity(silo, outlet)
         what = f"the feeder's outlet velocity {speed:.3g} m/s"
     else:
         speed = math.sqrt(janssen.GRAVITY * silo.outlet_diameter)
