@@ -80,11 +80,10 @@ HEADER = (
 )
 
 
-def _change(x: float) -> str:
+def _change(x: float, width: int = 8) -> str:
     """A relative change, or the factor when it is beyond tenfold (a blown-up run)."""
-    if not abs(x) < 10:
-        return f"{'x' + format(1 + x, '.2g'):>8s}"
-    return f"{x:+8.2%}"
+    text = f"{x:+.2%}" if abs(x) < 10 else "x" + format(1 + x, ".2g")
+    return f"{text:>{width}s}"
 
 
 def compare(name: str, case: Path, wall: float, steady: Path, steady_wall: float) -> str:
@@ -101,7 +100,7 @@ def compare(name: str, case: Path, wall: float, steady: Path, steady_wall: float
         f" {steady_wall:8.1f} {wall / steady_wall:6.2f}"
         f" {_change(a.max_vertical_stress_Pa / b.max_vertical_stress_Pa - 1)}"
         f" {_change(a.switch_stress_peak_Pa / b.switch_stress_peak_Pa - 1)}"
-        f" {_change(w.shaft_normal)} {_change(w.hopper_normal)[1:]} {_change(w.hopper_shear)[1:]}"
+        f" {_change(w.shaft_normal)} {_change(w.hopper_normal, 7)} {_change(w.hopper_shear, 7)}"
     )
 
 
