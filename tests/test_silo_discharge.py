@@ -299,3 +299,22 @@ def test_transient_history_carries_pe_with_the_material(
     start = z[z > 4.0].min()  # the lowest cell of the step
     # implicit upwind at 0.8 cells a step: the cell below gets about 0.44 of the step
     assert start - 2.5 * dz < front < start - 0.5 * dz, (front, start, dz)
+
+
+@pytest.mark.openfoam
+@pytest.mark.parametrize(
+    "geometry", [{"silo.shape": ("plane", "test")},
+                 {"silo.hopper_half_angle_deg": (90.0, "test")}], ids=["slot", "flat-bottom"]
+)
+def test_transient_agrees_with_steady_on_other_silos(
+    tmp_path: Path, geometry: dict[str, tuple[object, str]]
+) -> None:
+    """The slot silo and the flat bottom: pimpleFoam from rest ends steady at simpleFoam's
+    stresses (measured: the same largest shaft stress to four digits)."""
+    steady = shaft_agreement(_run_with(tmp_path, "steady", geometry))
+    over = {**geometry, "solver.name": ("pimpleFoam", "test"), "solver.end_time": (20.0, "test")}
+    case = _run_with(tmp_path, "transient", over)
+    assert json.loads((case / "run.json").read_text())["status"] == "converged"
+    transient = shaft_agreement(case)
+    change = transient.max_vertical_stress_Pa / steady.max_vertical_stress_Pa - 1
+    assert abs(change) < 1e-3, change
