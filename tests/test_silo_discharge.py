@@ -229,10 +229,10 @@ def test_transient_from_rest_reaches_the_steady_discharge(
     discharged: Path, tmp_path: Path
 ) -> None:
     """pimpleFoam, the same scene, from rest (U = 0, p = 0), at make-case's time step
-    (Courant 0.5 at the outlet: 0.1 s here, 3.6e7 times the explicit viscous limit
-    0.5 dx_min^2/nuMax): with outer iterations every step is converged, so the run is
-    stable and ends steady, with the stresses of simpleFoam's discharge. The same step
-    in PISO mode (outer_correctors = 1) does not survive."""
+    (Courant 0.5 at the outlet, capped at a tenth of the run: 0.3 s here, 1e8 times the
+    explicit viscous limit 0.5 dx_min^2/nuMax): with outer iterations every step is
+    converged, so the run is stable and ends steady, with the stresses of simpleFoam's
+    discharge. The same step in PISO mode (outer_correctors = 1) does not survive."""
     over = {**FRICTION, "solver.name": ("pimpleFoam", "test"), "solver.end_time": (3.0, "test")}
     scene = load_scene(PAPER, over)
     piso_dt = load_scene(PAPER, {**over, "solver.outer_correctors": (1, "test")}).solver.delta_t
@@ -251,8 +251,8 @@ def test_transient_from_rest_reaches_the_steady_discharge(
     assert transient.switch_stress_peak_Pa == pytest.approx(steady.switch_stress_peak_Pa, rel=5e-3)
     walls = wall_profile_change(case, discharged)
     assert max(walls.shaft_normal, walls.hopper_normal, walls.hopper_shear) < 0.01, walls
-    # PISO at the same step, 30 steps: the explicit viscous term does not settle (measured:
-    # 3.9 times the steady stress at 3 s), or blows up
+    # PISO at the same step, 10 steps: the explicit viscous term does not settle (measured:
+    # 28,000 times the steady stress at 3 s), or blows up
     piso = {**over, "solver.outer_correctors": (1, "test"),
             "solver.delta_t": (scene.solver.delta_t, "test")}
     try:
