@@ -62,6 +62,7 @@ __all__ = [
     "Options",
     "Report",
     "Residuals",
+    "band_mean",
     "beverloo",
     "build_report",
     "model_janssen_profile",
@@ -712,6 +713,17 @@ def _flux_factor(grid: Any, shape: str) -> tuple[float, str]:
     return 1.0 / thickness, "kg/(s m)"
 
 
+def band_mean(z: Array, values: Array, lo: float, hi: float) -> float:
+    """Height-weighted mean of the piecewise-linear profile values(z) (z ascending) over
+    [lo, hi], clipped to the profile's extent."""
+    a, b = max(lo, float(z[0])), min(hi, float(z[-1]))
+    if not b > a:
+        return math.nan
+    grid = np.linspace(a, b, 401)
+    v = np.interp(grid, z, values)
+    return float(np.sum((v[1:] + v[:-1]) * np.diff(grid)) / 2 / (b - a))
+
+
 def _interp_at(z: Array, values: Array, z0: float) -> float:
     """Linear interpolation between the nearest faces below and above z0."""
     if len(z) == 0:
@@ -873,6 +885,10 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
     zw, sn, tw = (wall_faces["height_m"], wall_faces["normal_stress_Pa"],
                   wall_faces["shear_stress_Pa"])
     sn_t = _interp_at(zw, sn, z_t)
+    # the switch's load: the mean normal stress over SWITCH_ZONE_DIAMETERS D either side of
+    # the transition converges with the mesh where the peak at a sharp corner does not
+    half = SWITCH_ZONE_DIAMETERS * silo.diameter
+    band = band_mean(zw, sn, z_t - half, z_t + half) if not silo.flat_bottom else math.nan
     near = np.abs(zw - z_t) <= silo.diameter / 2
     if not near.any():
         near = np.ones_like(zw, dtype=bool)
@@ -927,6 +943,7 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
         "transition_wall_normal_stress_Pa": sn_t,
         "switch_stress_peak_Pa": float(sn[j]),
         "switch_stress_peak_height_m": float(zw[j]),
+        "switch_band_mean_normal_stress_Pa": band if math.isfinite(band) else None,
         "max_wall_normal_stress_Pa": float(sn[k_max]),
         "max_wall_normal_stress_height_m": float(zw[k_max]),
         "max_wall_shear_stress_Pa": float(np.max(tw)),
@@ -1081,7 +1098,10 @@ def verdict(rep: Report) -> list[str]:
             f"{load} {where}, at z = {zk:.2f} m ({abs(rel):.2f} m "
             f"{'below' if rel < 0 else 'above'} the transition); at the transition it is "
             f"{_kpa(n['transition_wall_normal_stress_Pa'])}, the switch-stress peak "
-            f"{_kpa(n['switch_stress_peak_Pa'])} at z = {n['switch_stress_peak_height_m']:.2f} m.")
+            f"{_kpa(n['switch_stress_peak_Pa'])} at z = {n['switch_stress_peak_height_m']:.2f} m"
+            + (f", its mean over {SWITCH_ZONE_DIAMETERS:g} D either side of the transition "
+               f"{_kpa(n['switch_band_mean_normal_stress_Pa'])} (the load that converges with "
+               "the mesh)." if n.get("switch_band_mean_normal_stress_Pa") is not None else "."))
     en = n.get("en1991")
     if en:
         at = en["at_transition"]

@@ -50,7 +50,8 @@ def headline(numbers: dict[str, object]) -> list[str]:
         + (f"{ratio:.3f}" if isinstance(ratio, float) else "n/a")
         + f"; EN 1991-4 {kpa('janssen_en1991_max_vertical_stress_Pa')}",
         f"wall normal stress at the transition {kpa('transition_wall_normal_stress_Pa')}, "
-        f"switch-stress peak {kpa('switch_stress_peak_Pa')}, largest "
+        f"switch-stress peak {kpa('switch_stress_peak_Pa')} (switch band mean "
+        f"{kpa('switch_band_mean_normal_stress_Pa')}), largest "
         f"{kpa('max_wall_normal_stress_Pa')}",
     ]
     if isinstance(rate, float):

@@ -73,6 +73,8 @@ def markdown(rep: Report, images: list[Path]) -> str:
         ("switch-stress peak (within D/2 of the transition)",
          f"{_num(n['switch_stress_peak_Pa'], kpa, 'kPa')} at z = "
          f"{_num(n['switch_stress_peak_height_m'], unit='m', digits=3)}"),
+        ("switch band: mean wall normal stress within D/4 of the transition (converges "
+         "with the mesh)", _num(n.get("switch_band_mean_normal_stress_Pa"), kpa, "kPa")),
         ("largest wall normal stress",
          f"{_num(n['max_wall_normal_stress_Pa'], kpa, 'kPa')} at z = "
          f"{_num(n['max_wall_normal_stress_height_m'], unit='m', digits=3)}"),

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from foam_bulk.errors import ReportError
-from foam_bulk.report import SWITCH_ZONE_DIAMETERS
+from foam_bulk.report import SWITCH_ZONE_DIAMETERS, band_mean
 
 __all__ = [
     "ShaftAgreement",
@@ -113,18 +113,12 @@ def _integral(v: np.ndarray, z: np.ndarray) -> float:
     return float(np.sum((v[1:] + v[:-1]) * np.diff(z)) / 2)
 
 
-def _band_mean(z: np.ndarray, v: np.ndarray, lo: float, hi: float) -> float:
-    """Mean of the piecewise-linear profile v(z) over [lo, hi] (height-weighted)."""
-    grid = np.linspace(max(lo, z[0]), min(hi, z[-1]), 401)
-    return float(_integral(np.interp(grid, z, v), grid) / (grid[-1] - grid[0]))
-
-
 def switch_band_mean(case: Path | str) -> float:
     """Mean wall normal stress [Pa] within SWITCH_BAND_DIAMETERS D of the transition."""
     wall, z_t, diameter = _wall(case)
     z, sn = _profile(wall, "normal_stress_Pa")
     half = SWITCH_BAND_DIAMETERS * diameter
-    return _band_mean(z, sn, z_t - half, z_t + half)
+    return band_mean(z, sn, z_t - half, z_t + half)
 
 
 def _l2_change(za: np.ndarray, va: np.ndarray, zb: np.ndarray, vb: np.ndarray,

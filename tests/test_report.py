@@ -148,6 +148,15 @@ def test_report_json_keys_and_units(paper_case: Path, paper_report: dict[str, An
     assert {"normal_stress_Pa", "shear_stress_Pa", "janssen_model_consistent_normal_Pa",
             "en1991_p_hf_Pa", "en1991_p_he_Pa", "en1991_p_wf_Pa", "en1991_p_we_Pa"} <= set(wall)
     assert rep["switch_stress_peak_Pa"] <= rep["max_wall_normal_stress_Pa"]
+    # the switch band's mean normal stress, D/4 either side of the transition: the exact
+    # integral of the piecewise-linear face profile (faces and the band's two ends)
+    zw, sn = np.array(wall["height_m"]), np.array(wall["normal_stress_Pa"])
+    lo, hi = rep["transition_height_m"] - 0.25, rep["transition_height_m"] + 0.25
+    pts = np.concatenate([[lo], zw[(zw > lo) & (zw < hi)], [hi]])
+    vals = np.interp(pts, zw, sn)
+    exact = float(np.sum((vals[1:] + vals[:-1]) * np.diff(pts)) / 2 / (hi - lo))
+    assert rep["switch_band_mean_normal_stress_Pa"] == pytest.approx(exact, rel=2e-3)
+    assert 0 < exact < rep["switch_stress_peak_Pa"]
     assert rep["verdict"] and rep["verdict"][0].startswith(
         "Converged" if rep["converged"] else "NOT converged")
     # the verdict names the switch zone exactly when the largest value lies in it
@@ -267,6 +276,7 @@ def test_flat_bottomed_slot_silo(slot_case: Path) -> None:
     rep = files.report.as_json()
     assert rep["converged"] is False and rep["iterations"] == 30
     assert rep["transition_height_m"] == 0.0
+    assert rep["switch_band_mean_normal_stress_Pa"] is None  # no transition, no switch
     assert rep["mass_flow_rate_kg_s"] is None and isinstance(rep["mass_flow_rate_kg_m_s"], float)
     assert rep["beverloo_mass_flow_rate_kg_s"] is None and "slot" in rep["beverloo"]["notes"][0]
     assert len(rep["profiles"]["bottom"]["radius_m"]) > 0  # the flat bottom's wall faces
