@@ -22,7 +22,8 @@ the defaults' on the same mesh (the largest shaft stress and the wall profiles).
 
 Run: ``make bench-silo`` (about 8 minutes on 2 cores with the defaults, 25 with the local
 model; ``--levels coarse,medium`` for less, ``--levels medium,fine,xfine`` for the
-extra-fine level, about 30,000 cells, Richardson on the three finest);
+extra-fine level, about 30,000 cells, and ``fine,xfine,xxfine`` for 120,000; Richardson on
+the three finest);
 ``--set model.nu_relax=0.6`` changes a setting of every case
 (``--set solver.mesh_sequence=false`` for cold starts; the wall time of a sequenced case
 includes its coarser levels, its iterations are the finest level's).

@@ -14,7 +14,7 @@ A scene is a TOML file (``cases/<name>/scene.toml``)::
     outlet_diameter = 0.3           # m
 
     [mesh]
-    level = "coarse"                # coarse | medium | fine | xfine, each about 4x the cells
+    level = "coarse"                # coarse | medium | fine | xfine | xxfine, each 4x the cells
     # cells_radial, cells_shaft, cells_hopper, wall_grading, outlet_grading, wedge_angle_deg
 
     [model]                         # the plug-in's numerics
@@ -64,8 +64,9 @@ __all__ = [
 ]
 
 #: mesh level -> cells across the shaft (axis to wall); each level doubles both directions
-#: (xfine, about 30,000 cells in the paper silo, is for benchmarks: bench-silo --levels)
-LEVELS: dict[str, int] = {"coarse": 8, "medium": 16, "fine": 32, "xfine": 64}
+#: (xfine and xxfine, about 30,000 and 120,000 cells in the paper silo, are for
+#: benchmarks: bench-silo --levels)
+LEVELS: dict[str, int] = {"coarse": 8, "medium": 16, "fine": 32, "xfine": 64, "xxfine": 128}
 #: cell height over mean cell width in the shaft
 ASPECT = 2.0
 #: default nonlocal length of the strain rate (plug-in lengthScale), in shaft diameters

@@ -43,7 +43,7 @@ def test_paper_silo_geometry_and_counts() -> None:
 def test_levels_are_about_four_times_the_cells(tmp_path: Path) -> None:
     cells = [
         load_scene(scene_file(tmp_path), {"mesh.level": (lv, "test")}).mesh.total
-        for lv in ("coarse", "medium", "fine", "xfine")
+        for lv in ("coarse", "medium", "fine", "xfine", "xxfine")
     ]
     for a, b in itertools.pairwise(cells):
         assert 3.5 < b / a < 4.5, cells
