@@ -841,9 +841,17 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
                      "flow's strain rate (eq 2 takes the larger of the local and the smoothed "
                      "one); the hopper's and the switch's stresses depend on it")
     if not silo.flat_bottom and silo.transition_radius <= 0:
-        notes.append("sharp shaft-hopper corner: the switch peak at a corner grows with the "
-                     "mesh (a singularity of the model; the mean over the switch band "
-                     "converges, at first order); [silo] transition_radius rounds it")
+        radial = data.value("mesh", "cells_radial")
+        if length > 0 and radial:
+            per_l = length / (silo.radius / float(radial))
+            notes.append(
+                "sharp shaft-hopper corner: the switch peak converges with the mesh only "
+                f"once about 10 cells resolve the length l (this mesh: {per_l:.2g}; "
+                "bench-silo: at 12.8 the peak moved 2-5 % from 6.4); the switch "
+                "band's mean changes less; [silo] transition_radius rounds the corner")
+        else:
+            notes.append("sharp shaft-hopper corner: with the local strain rate the switch "
+                         "peak grows with the mesh; [silo] transition_radius rounds it")
     wall_type, mu_w, adhesion = _wall_condition(data)
     p_e = None
     if state != "critical":
