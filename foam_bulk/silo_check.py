@@ -6,8 +6,8 @@ section-averaged vertical stress of the shaft with the model-consistent Janssen 
 ``ratio_to_janssen``) and along the shaft away from its ends, where neither the top
 surface nor the shaft-hopper transition disturbs the Janssen state. The band left out
 at each end is one shaft diameter (hydraulic ratio times 4): the switch at the
-transition is a corner of the wall and its stress peak sharpens with the mesh (see the
-closing note of issue 5), so the largest value near it is not a mesh-converged number.
+transition is a corner of the wall, and its stress peak converges only on meshes that
+resolve the nonlocal length well (about 10 cells per l; README), so the plateau leaves it out.
 
 Two runs (meshes, settings) compare through their wall profiles: :func:`wall_profile_change`
 gives the relative L2 change of the wall normal and shear stresses over the shaft and over
