@@ -101,26 +101,37 @@ def _ratio(value: float | None) -> str:
     return f"{value:6.3f}" if value is not None else f"{'-':>6s}"
 
 
-def one(
-    root: Path, name: str, overrides: dict[str, object], max_time: float
-) -> tuple[str, Path | None]:
-    """Make, run and report one case: its table line and the case (None if it failed)."""
+def make_run_report(root: Path, dirname: str, overrides: dict[str, object], max_time: float,
+                    initial_state: Path | None = None) -> tuple[Path | None, float, str]:
+    """make-case (with the scene's mesh sequence), run and report one case, as foam-bulk
+    does: (the case, or None if it failed; the run's wall time [s]; why it failed)."""
     over = {k: (v, "bench") for k, v in overrides.items()}
     scene = load_scene(PAPER, over)
-    case = write_case(scene, root / name.replace(" ", "-").replace("=", ""), force=True,
+    case = write_case(scene, root / dirname, force=True,
                       sequence=sequence_scenes(PAPER, over, scene)).case
     start = time.perf_counter()
     try:
-        run_case(case, max_time=max_time)
+        run_case(case, max_time=max_time, initial_state=initial_state)
     except RunError as exc:
-        return f"  {name:34s} run failed: {str(exc).splitlines()[0]}", None
+        return None, time.perf_counter() - start, f"run failed: {str(exc).splitlines()[0]}"
     wall = time.perf_counter() - start
     try:
         report = build_report(read_case(case))
     except FoamBulkError as exc:
-        return f"  {name:34s} no report: {str(exc).splitlines()[0]}", None
+        return None, wall, f"no report: {str(exc).splitlines()[0]}"
     (case / "report").mkdir(exist_ok=True)
     save_json(report, case / "report" / "report.json")
+    return case, wall, ""
+
+
+def one(
+    root: Path, name: str, overrides: dict[str, object], max_time: float
+) -> tuple[str, Path | None]:
+    """Make, run and report one case: its table line and the case (None if it failed)."""
+    case, wall, why = make_run_report(root, name.replace(" ", "-").replace("=", ""), overrides,
+                                      max_time)
+    if case is None:
+        return f"  {name:34s} {why}", None
     a = shaft_agreement(case)
     line = (
         f"  {name:34s} {a.cells:6d} {'yes' if a.converged else 'no':>5s}"

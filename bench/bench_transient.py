@@ -26,44 +26,15 @@ import argparse
 import json
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-from bench_silo import powder_series
+from bench_silo import PAPER, make_run_report, powder_series
 
-from foam_bulk.casewriter import write_case
-from foam_bulk.errors import FoamBulkError, RunError
-from foam_bulk.openfoam import project_root
-from foam_bulk.report import build_report, read_case, save_json
-from foam_bulk.runner import run_case
-from foam_bulk.scene import load_scene, sequence_scenes
+from foam_bulk.scene import load_scene
 from foam_bulk.silo_check import shaft_agreement, wall_profile_change
 
-PAPER = project_root() / "cases" / "paper-silo" / "scene.toml"
 #: the transient's end time [s]: foam-bulk run stops it when steady, long before
 END_TIME = 100.0
-
-
-def run_one(root: Path, name: str, overrides: dict[str, object], max_time: float,
-            initial_state: Path | None = None) -> tuple[Path | None, float, str]:
-    """make-case, run, report: (case or None if it failed, wall time [s], failure)."""
-    over = {k: (v, "bench") for k, v in overrides.items()}
-    scene = load_scene(PAPER, over)
-    case = write_case(scene, root / name, force=True,
-                      sequence=sequence_scenes(PAPER, over, scene)).case
-    start = time.perf_counter()
-    try:
-        run_case(case, max_time=max_time, initial_state=initial_state)
-    except RunError as exc:
-        return None, time.perf_counter() - start, str(exc).splitlines()[0]
-    wall = time.perf_counter() - start
-    try:
-        report = build_report(read_case(case))
-    except FoamBulkError as exc:
-        return None, wall, f"no report: {str(exc).splitlines()[0]}"
-    (case / "report").mkdir(exist_ok=True)
-    save_json(report, case / "report" / "report.json")
-    return case, wall, ""
 
 
 def transient_over(base: dict[str, object], **solver: object) -> dict[str, object]:
@@ -113,10 +84,10 @@ def step_study(root: Path, base: dict[str, object], steady: Path, steady_wall: f
     print(HEADER)
     for f in factors:
         over = transient_over(base, delta_t=f * dt0, end_time=100 * f * dt0)
-        case, wall, why = run_one(root, f"dt-x{f:g}", over, max_time)
+        case, wall, why = make_run_report(root, f"dt-x{f:g}", over, max_time)
         label = f"outer iterations, dt x {f:g}"
         print(compare(label, case, wall, steady, steady_wall) if case else
-              f"  {label:32s} failed: {why}", flush=True)
+              f"  {label:32s} {why}", flush=True)
     piso_dt = load_scene(PAPER, {k: (v, "bench") for k, v in
                                  transient_over(base, outer_correctors=1).items()}).solver.delta_t
     # PISO from the steady discharge: it should keep it
@@ -124,10 +95,10 @@ def step_study(root: Path, base: dict[str, object], steady: Path, steady_wall: f
                              ("PISO at 0.5 dx_min^2/nuMax", piso_dt, 300)):
         over = transient_over(base, outer_correctors=1, delta_t=dt, end_time=steps * dt,
                               write_interval=steps * dt)
-        case, wall, why = run_one(root, label.replace(" ", "-").replace("/", ""), over, max_time,
-                                  initial_state=steady)
+        case, wall, why = make_run_report(root, label.replace(" ", "-").replace("/", ""), over,
+                                          max_time, initial_state=steady)
         if case is None:
-            print(f"  {label:32s} failed: {why}", flush=True)
+            print(f"  {label:32s} {why}", flush=True)
             continue
         print(compare(label, case, wall, steady, steady_wall), flush=True)
         if dt == piso_dt:
@@ -162,13 +133,14 @@ def main(argv: list[str] | None = None) -> int:
                 name = f"{label} {level}"
                 slug = name.replace(" ", "-").replace("=", "")
                 over = {**base, "mesh.level": level}
-                steady, steady_wall, why = run_one(root, f"{slug}-steady", over, args.max_time)
+                steady, steady_wall, why = make_run_report(root, f"{slug}-steady", over,
+                                                           args.max_time)
                 if steady is None:
-                    print(f"  {name:32s} steady run failed: {why}", flush=True)
+                    print(f"  {name:32s} steady: {why}", flush=True)
                     continue
-                case, wall, why = run_one(root, slug, transient_over(over), args.max_time)
+                case, wall, why = make_run_report(root, slug, transient_over(over), args.max_time)
                 print(compare(name, case, wall, steady, steady_wall) if case else
-                      f"  {name:32s} transient failed: {why}", flush=True)
+                      f"  {name:32s} transient: {why}", flush=True)
                 if first is None and level == "coarse":
                     first = (over, steady, steady_wall)
         if first is not None:

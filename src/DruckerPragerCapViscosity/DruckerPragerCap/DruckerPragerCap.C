@@ -545,8 +545,10 @@ Foam::viscosityModels::DruckerPragerCap::gammaDot() const
     // at least the local rate: the smoothing spreads the flow's fluidity into
     // the material about it but never stiffens a cell beyond its own yield
     // (with the smoothed rate alone, cells straining faster than their
-    // surroundings carried stresses above yield and pulled the outlet into
-    // tension: the runs diverged once l was resolved by the mesh)
+    // surroundings carry stresses above yield: with a uniform outlet velocity
+    // the outlet went into tension and the runs diverged once l was resolved;
+    // with the flow's own outlet profile they converge, but the switch at a
+    // sharp corner grows faster with the mesh)
     smooth = max(smooth, tlocal());
 
     return tsmooth;
