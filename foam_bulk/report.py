@@ -7,6 +7,9 @@ Reading (never writing) the case:
 - the latest written time through pyvista's OpenFOAM reader (``case.foam``): the cells'
   ``p``, ``U``, ``nu`` and the wall faces' ``p`` and ``wallShearStress``; the face fluxes
   ``phi`` of the outlet and the top with foamlib;
+- for a run that did not converge, the written time before the latest as well: how much
+  its loads still changed (:data:`STATIONARY_CHANGE`), which tells a residual floor with
+  stresses that no longer move from a run that is still on its way;
 - the residual history (``postProcessing/solverInfo``, else the solver's log).
 
 Units: the solver's ``p``, ``nu`` and ``wallShearStress`` are kinematic; every stress
@@ -40,7 +43,7 @@ import math
 import re
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -84,6 +87,14 @@ BEVERLOO_C = 0.58
 BEVERLOO_K = 1.5
 #: Beverloo's correlation was fitted to particles larger than this [m]
 BEVERLOO_D_MIN_M = 0.4e-3
+#: a run that did not converge is called stationary when none of its loads (the wall
+#: normal stress profile, relative L2; the shaft's largest vertical stress, the switch peak
+#: and band) changed by more than this between its last two writes (issue 5: phi_i 40 on
+#: the extra-fine mesh stalls at a p residual of 1e-4 while they move by 0.02-0.4 %)
+STATIONARY_CHANGE = 0.01
+#: ... over at least this many iterations (simpleFoam) or time steps (pimpleFoam) between
+#: the two writes: over fewer a slow drift looks stationary
+STATIONARY_MIN_STEPS = {"simpleFoam": 100, "pimpleFoam": 10}
 
 Array = NDArray[np.float64]
 
@@ -118,6 +129,7 @@ class CaseData:
     outlet_flux_m3_s: float  # through the mesh's outlet patch (outflow > 0)
     top_flux_m3_s: float  # through the top patch (inflow > 0)
     notes: list[str] = field(default_factory=list)
+    previous_time: float | None = None  # the written time before the latest (None: none)
 
     def value(self, section: str, key: str, default: Any = None) -> Any:
         """A value of scene.json's ``values`` (else scene.toml's, else ``default``)."""
@@ -257,7 +269,36 @@ def read_case(case: Path | str) -> CaseData:
         top_flux_m3_s=-_patch_flux(case, time_name, "top"),
         notes=notes,
     )
+    data.previous_time = _previous_write(data, [t for t, _ in times[:-1]])
     return data
+
+
+def _step(data: CaseData) -> tuple[str, float]:
+    """The solver and its step: 1 iteration (simpleFoam) or [solver] delta_t [s]."""
+    solver = str(data.value("solver", "name", "simpleFoam"))
+    if solver == "simpleFoam":
+        return solver, 1.0
+    try:
+        step = float(data.value("solver", "delta_t", 0.0) or 0.0)
+    except (TypeError, ValueError):
+        step = 0.0
+    return solver, step if step > 0 else 1.0
+
+
+def _previous_write(data: CaseData, earlier: list[float]) -> float | None:
+    """The write a stationarity check compares with: the latest at least one write interval
+    and STATIONARY_MIN_STEPS steps before the last (a run stopped early writes its last
+    time soon after the one before), else the one before the last; None for one write."""
+    if not earlier:
+        return None
+    try:
+        interval = float(data.value("solver", "write_interval", 0.0) or 0.0)
+    except (TypeError, ValueError):
+        interval = 0.0
+    solver, step = _step(data)
+    span = max(interval, step * STATIONARY_MIN_STEPS.get(solver, 1))
+    far = [t for t in earlier if t <= data.time - span * (1 - 1e-9)]
+    return far[-1] if far else earlier[-1]
 
 
 def _read_fields(case: Path, time: float) -> tuple[Any, Any]:
@@ -871,12 +912,9 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
     en = _en1991(data, options, dp, notes)
 
     # the shaft
+    loads = _loads(data.case, silo, wall_faces, bands)
     in_shaft = bands["z_min"] >= z_t - 1e-9
-    if not in_shaft.any():
-        msg = f"{data.case}: no cell layer above the transition at z = {z_t:.4g} m"
-        raise ReportError(msg)
-    i_max = int(np.argmax(np.where(in_shaft, bands["vertical_stress_Pa"], -np.inf)))
-    max_shaft = float(bands["vertical_stress_Pa"][i_max])
+    i_max, max_shaft = loads.i_max, loads.max_shaft
     ratio = max_shaft / mc_max if mc_max else None
     # the same above the switch zone (SWITCH_ZONE_DIAMETERS D above the transition or its
     # rounding), where the hopper no longer disturbs the Janssen state; against Janssen at
@@ -893,14 +931,7 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
     zw, sn, tw = (wall_faces["height_m"], wall_faces["normal_stress_Pa"],
                   wall_faces["shear_stress_Pa"])
     sn_t = _interp_at(zw, sn, z_t)
-    # the switch's load: the mean normal stress over SWITCH_ZONE_DIAMETERS D either side of
-    # the transition converges with the mesh where the peak at a sharp corner does not
-    half = SWITCH_ZONE_DIAMETERS * silo.diameter
-    band = band_mean(zw, sn, z_t - half, z_t + half) if not silo.flat_bottom else math.nan
-    near = np.abs(zw - z_t) <= silo.diameter / 2
-    if not near.any():
-        near = np.ones_like(zw, dtype=bool)
-    j = int(np.argmax(np.where(near, sn, -np.inf)))
+    band, j = loads.band, loads.j_peak
     k_max = int(np.argmax(sn))
     en_t = en1991.shaft_loads(np.array([h_s]), rho_b * GRAVITY, en, a_u) if en else None
     # how far the shaft's wall is from yield: tau_w over the wall law at the simulated sigma_n
@@ -920,6 +951,8 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
 
     run = data.run
     converged = bool(run.get("converged", False))
+    change = None if converged else _change_since_previous(data, silo, rho_b, plane, loads,
+                                                           wall_faces)
     numbers: dict[str, Any] = {
         "case": str(data.case),
         "time": data.time,
@@ -956,6 +989,7 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
         "max_wall_normal_stress_height_m": float(zw[k_max]),
         "max_wall_shear_stress_Pa": float(np.max(tw)),
         "shaft_wall_friction_mobilised": mobilised,
+        "change_since_previous_write": change,
         "mass_flow_rate_kg_s": out_rate if unit == "kg/s" else None,
         "mass_flow_rate_kg_m_s": out_rate if unit != "kg/s" else None,
         "inflow_rate_kg_s": in_rate if unit == "kg/s" else None,
@@ -1030,6 +1064,9 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
         "janssen_wall_carried_weight_fraction": "-",
         "shaft_wall_friction_mobilised": "- (median over the shaft's wall faces of tau_w / "
         "(c_w + k sigma_n), the model's wall law at the simulated sigma_n; Janssen assumes 1)",
+        "change_since_previous_write": "relative changes (-) of the loads from the written "
+        "time before the latest (previous_time, interval: iterations or s) to the latest; "
+        f"stationary: all within {STATIONARY_CHANGE:g}; null for a converged run or one write",
         "profiles": "height_m, depth_m, radius_m in m; *_Pa in Pa",
     }
     rep = Report(
@@ -1052,6 +1089,80 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
     return rep
 
 
+@dataclass(frozen=True)
+class _Loads:
+    """The loads a report compares: of one written time."""
+
+    i_max: int  # the band (section) of the shaft's largest vertical stress
+    max_shaft: float  # Pa
+    band: float  # Pa, the switch band's mean wall normal stress (NaN for a flat bottom)
+    j_peak: int  # the wall face of the switch-stress peak (within D/2 of the transition)
+
+
+def _loads(case: Path, silo: SiloGeometry, wall_faces: Mapping[str, Any],
+           bands: Mapping[str, Array]) -> _Loads:
+    z_t = silo.hopper_height if not silo.flat_bottom else 0.0
+    in_shaft = bands["z_min"] >= z_t - 1e-9
+    if not in_shaft.any():
+        msg = f"{case}: no cell layer above the transition at z = {z_t:.4g} m"
+        raise ReportError(msg)
+    i_max = int(np.argmax(np.where(in_shaft, bands["vertical_stress_Pa"], -np.inf)))
+    zw, sn = wall_faces["height_m"], wall_faces["normal_stress_Pa"]
+    # the switch's load: the mean normal stress over SWITCH_ZONE_DIAMETERS D either side of
+    # the transition converges with the mesh where the peak at a sharp corner does not
+    half = SWITCH_ZONE_DIAMETERS * silo.diameter
+    band = band_mean(zw, sn, z_t - half, z_t + half) if not silo.flat_bottom else math.nan
+    near = np.abs(zw - z_t) <= silo.diameter / 2
+    if not near.any():
+        near = np.ones_like(zw, dtype=bool)
+    j = int(np.argmax(np.where(near, sn, -np.inf)))
+    return _Loads(i_max, float(bands["vertical_stress_Pa"][i_max]), band, j)
+
+
+def _change_since_previous(data: CaseData, silo: SiloGeometry, rho_b: float, plane: bool,
+                           latest: _Loads, wall_faces: Mapping[str, Any]
+                           ) -> dict[str, Any] | None:
+    """How much the loads changed from the written time before the latest (None if there
+    is none): relative L2 of the wall normal stress profile and the relative change of the
+    shaft's largest vertical stress, the switch peak and the switch band."""
+    if data.previous_time is None:
+        return None
+    internal, wall = _read_fields(data.case, data.previous_time)
+    prev = replace(data, internal=internal, wall=wall, time=data.previous_time)
+    wall0, _bottom = _wall_profile(prev, rho_b, plane)
+    loads0 = _loads(data.case, silo, wall0, _sections(internal, rho_b, []))
+    sn, sn0 = wall_faces["normal_stress_Pa"], wall0["normal_stress_Pa"]
+    if sn.shape != sn0.shape:  # another mesh (a rerun on another level): nothing to compare
+        return None
+
+    def rel(a: float, b: float) -> float | None:
+        return a / b - 1.0 if b != 0 and math.isfinite(a) and math.isfinite(b) else None
+
+    norm = float(np.linalg.norm(sn))
+    changes: dict[str, float | None] = {
+        "wall_normal_stress_rel_L2": float(np.linalg.norm(sn - sn0)) / norm if norm > 0
+        else None,
+        "max_shaft_vertical_stress_rel": rel(latest.max_shaft, loads0.max_shaft),
+        "switch_stress_peak_rel": rel(float(sn[latest.j_peak]), float(sn0[loads0.j_peak])),
+        "switch_band_mean_normal_stress_rel": rel(latest.band, loads0.band),
+    }
+    known = [abs(v) for v in changes.values() if v is not None]
+    interval = data.time - data.previous_time
+    solver, step = _step(data)
+    steps = round(interval / step)
+    min_steps = STATIONARY_MIN_STEPS.get(solver, STATIONARY_MIN_STEPS["simpleFoam"])
+    return {
+        "previous_time": data.previous_time,
+        "interval": interval,
+        "steps": steps,
+        **changes,
+        "stationary": bool(known) and steps >= min_steps
+        and all(math.isfinite(v) and v <= STATIONARY_CHANGE for v in known),
+        "threshold": STATIONARY_CHANGE,
+        "min_steps": min_steps,
+    }
+
+
 def _kpa(x: float | None) -> str:
     return "n/a" if x is None or not math.isfinite(x) else f"{x / 1e3:.3g} kPa"
 
@@ -1060,11 +1171,17 @@ def verdict(rep: Report) -> list[str]:
     """A few sentences a silo engineer reads first."""
     n = rep.numbers
     out = []
+    change = n.get("change_since_previous_write")
     if n["converged"]:
         out.append(f"Converged ({n['run_reason']}).")
+    elif change and change["stationary"]:
+        out.append(f"NOT converged by the residuals ({n['status']}: {n['run_reason']}).")
     else:
         out.append(f"NOT converged ({n['status']}: {n['run_reason']}): the numbers are those "
                    "of the last written iteration, not the model's answer.")
+    if change:
+        out.append(_change_sentence(change, str(rep.data.value("solver", "name",
+                                                                "simpleFoam"))))
     mc, ratio = n["janssen_model_consistent_max_vertical_stress_Pa"], n["ratio_to_janssen"]
     if ratio is not None:
         dev = 100 * (ratio - 1)
@@ -1129,6 +1246,31 @@ def verdict(rep: Report) -> list[str]:
                 text += " (its conditions do not hold: " + "; ".join(n["beverloo"]["notes"]) + ")"
         out.append(text + ".")
     return out
+
+
+def _change_sentence(change: Mapping[str, Any], solver: str) -> str:
+    parts = []
+    for key, what in (("wall_normal_stress_rel_L2", "the wall normal stress"),
+                      ("max_shaft_vertical_stress_rel", "the shaft's largest vertical stress"),
+                      ("switch_stress_peak_rel", "the switch peak"),
+                      ("switch_band_mean_normal_stress_rel", "the switch band")):
+        v = change.get(key)
+        if v is not None:
+            parts.append(f"{what} by {100 * v:{'' if key.endswith('L2') else '+'}.2f} %"
+                         + (" (relative L2)" if key.endswith("L2") else ""))
+    steps = "iterations" if solver == "simpleFoam" else "time steps"
+    listed = ", ".join(parts[:-1]) + " and " + parts[-1] if len(parts) > 1 else "".join(parts)
+    text = (f"From the write at {change['previous_time']:g} to the last ({change['steps']} "
+            f"{steps} later) the loads changed" + (f": {listed}; " if listed else "; "))
+    if change["stationary"]:
+        return text + (f"stationary (all within {100 * change['threshold']:g} %); the "
+                       "residuals stall at a floor, the loads no longer move, and the numbers "
+                       "are the model's answer to that accuracy.")
+    if change["steps"] < change["min_steps"]:
+        return text + (f"too few {steps} between the writes to tell a floor from a drift "
+                       f"(at least {change['min_steps']}: a larger [solver] write_interval).")
+    return text + ("still moving: go on with 'foam-bulk run --continue', or, if the "
+                   "residuals oscillate, lower [model] nu_relax.")
 
 
 def save_json(rep: Report, path: Path) -> None:

@@ -54,6 +54,15 @@ def headline(numbers: dict[str, object]) -> list[str]:
         f"{kpa('switch_band_mean_normal_stress_Pa')}), largest "
         f"{kpa('max_wall_normal_stress_Pa')}",
     ]
+    change = numbers.get("change_since_previous_write")
+    if isinstance(change, dict):
+        l2 = change.get("wall_normal_stress_rel_L2")
+        band = change.get("switch_band_mean_normal_stress_rel")
+        lines.append(
+            f"since the write at {change.get('previous_time'):g}: wall normal stress "
+            + (f"{100 * l2:.2f} %" if isinstance(l2, float) else "n/a") + " (L2), switch band "
+            + (f"{100 * band:+.2f} %" if isinstance(band, float) else "n/a") + ": "
+            + ("stationary" if change.get("stationary") else "still moving"))
     if isinstance(rate, float):
         lines.append(f"mass flow {rate:.4g} kg/s; Beverloo "
                      + (f"{bev:.4g} kg/s" if isinstance(bev, float) else "n/a"))

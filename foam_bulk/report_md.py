@@ -42,6 +42,19 @@ def _ratio(x: Any) -> str:
     return f"{x:.3f}"
 
 
+def _change_rows(change: Any) -> list[tuple[str, str]]:
+    """A run that did not converge: how much its loads changed over its last writes."""
+    if not change:
+        return []
+    pct = [f"{_num(change.get(k), 100, '%', 2)}" for k in
+           ("wall_normal_stress_rel_L2", "max_shaft_vertical_stress_rel",
+            "switch_stress_peak_rel", "switch_band_mean_normal_stress_rel")]
+    return [(f"change since the write at {_num(change['previous_time'])}: wall sigma_n (L2) / "
+             "shaft's largest sigma_v / switch peak / switch band",
+             " / ".join(pct) + (" (stationary)" if change.get("stationary") else
+                                " (still moving)"))]
+
+
 def markdown(rep: Report, images: list[Path]) -> str:
     """report.md: the verdict, the headline numbers, the pictures, the notes."""
     n = rep.numbers
@@ -51,6 +64,7 @@ def markdown(rep: Report, images: list[Path]) -> str:
     lines += ["## Numbers", "", "| quantity | value |", "|---|---|"]
     rows: list[tuple[str, str]] = [
         ("converged", f"{'yes' if n['converged'] else 'no'} ({n['status']})"),
+        *_change_rows(n.get("change_since_previous_write")),
         ("iterations / cells / wall time",
          f"{_num(n['iterations'])} / {n['cells']} / {_num(n['wall_time_s'], unit='s', digits=3)}"),
         ("bulk density rho_b", _num(n["bulk_density_kg_m3"], unit="kg/m3")),

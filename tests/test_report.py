@@ -106,6 +106,8 @@ def test_report_json_keys_and_units(paper_case: Path, paper_report: dict[str, An
     for key, kind in HEADLINE.items():
         assert isinstance(rep[key], kind), (key, rep[key])
     assert rep["converged"] is run["converged"] and rep["wall_time_s"] == run["wall_time_s"]
+    if rep["converged"]:  # the stationarity check is for runs that did not converge
+        assert rep["change_since_previous_write"] is None
     assert rep["cells"] == scene["geometry"]["cells"] == 480
     for key in rep:  # every stress in Pa, every length in m, each listed in units
         if key.endswith("_Pa"):
@@ -282,6 +284,67 @@ def test_flat_bottomed_slot_silo(slot_case: Path) -> None:
     assert len(rep["profiles"]["bottom"]["radius_m"]) > 0  # the flat bottom's wall faces
     assert all(z > 0 for z in rep["profiles"]["wall"]["height_m"])
     assert len(files.images) == 4
+    # 30 iterations, a write every 3: too short to call the loads stationary
+    change = rep["change_since_previous_write"]
+    assert change["previous_time"] == 27 and change["steps"] == 3
+    assert change["switch_band_mean_normal_stress_rel"] is None and not change["stationary"]
+    assert "too few iterations between the writes" in rep["verdict"][1]
+
+
+def _times_after(case: Path, t: float) -> None:
+    for d in case.iterdir():
+        try:
+            if float(d.name) > t:
+                shutil.rmtree(d)
+        except ValueError:
+            continue
+
+
+@pytest.mark.openfoam
+def test_stationary_at_a_residual_floor(paper_case: Path, tmp_path: Path) -> None:
+    """A converged case run on at an unreachable tolerance: not converged by the residuals,
+    but its loads no longer move, and the report says so; the changes are those of two
+    reports, one of each write."""
+    case = _copy(paper_case, tmp_path)
+    last = json.loads((case / "run.json").read_text())["last_time"]
+    end = 30 * math.ceil((last + 120) / 30)  # a multiple of the write interval (30)
+    FoamFile(case / "system/controlDict")["endTime"] = end
+    assert run_case(case, resume=True, tolerance=1e-12).status == "finished"
+    rep = build_report(read_case(case))
+    change = rep.numbers["change_since_previous_write"]
+    assert change["steps"] >= 100 and change["previous_time"] == end - change["interval"]
+    assert change["stationary"] and change["wall_normal_stress_rel_L2"] < 0.01
+    assert rep.verdict[0].startswith("NOT converged by the residuals")
+    assert "stationary (all within 1 %)" in rep.verdict[1]
+    before = _copy(case, tmp_path / "before")
+    _times_after(before, change["previous_time"])
+    rep0 = build_report(read_case(before))
+    assert rep0.numbers["time"] == change["previous_time"]
+    for key in ("max_shaft_vertical_stress", "switch_band_mean_normal_stress"):
+        assert change[f"{key}_rel"] == pytest.approx(
+            rep.numbers[f"{key}_Pa"] / rep0.numbers[f"{key}_Pa"] - 1, rel=1e-9, abs=1e-12)
+    sn = rep.wall_faces["normal_stress_Pa"]
+    assert change["wall_normal_stress_rel_L2"] == pytest.approx(
+        np.linalg.norm(sn - rep0.wall_faces["normal_stress_Pa"]) / np.linalg.norm(sn))
+
+
+@pytest.mark.openfoam
+def test_still_moving_from_a_cold_start(tmp_path: Path,
+                                        capsys: pytest.CaptureFixture[str]) -> None:
+    scene = load_scene(PAPER, {"mesh.level": ("coarse", "test"),
+                               "solver.iterations": (120, "test"),
+                               "solver.write_interval": (10, "test"),
+                               "solver.tolerance": (1e-12, "test")})
+    case = write_case(scene, tmp_path / "cold").case
+    run_case(case)
+    assert main(["report", str(case), "--no-render"]) == 0
+    assert "still moving" in capsys.readouterr().out
+    rep = json.loads((case / "report" / "report.json").read_text())
+    change = rep["change_since_previous_write"]
+    assert change["previous_time"] == 20 and change["steps"] == 100
+    assert not change["stationary"]
+    assert max(abs(change[k]) for k in change if k.endswith(("_rel", "_L2"))) > 0.01
+    assert "still moving: go on with 'foam-bulk run --continue'" in rep["verdict"][1]
 
 
 @pytest.mark.openfoam
