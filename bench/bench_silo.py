@@ -50,7 +50,7 @@ from foam_bulk.report import build_report, read_case, save_json
 from foam_bulk.richardson import grid_convergence
 from foam_bulk.runner import run_case
 from foam_bulk.scene import LEVELS, load_scene, sequence_scenes
-from foam_bulk.silo_check import shaft_agreement, wall_profile_change
+from foam_bulk.silo_check import ShaftAgreement, shaft_agreement, wall_profile_change
 from foam_bulk.study import parse_set
 
 PAPER = project_root() / "cases" / "paper-silo" / "scene.toml"
@@ -124,6 +124,11 @@ def make_run_report(root: Path, dirname: str, overrides: dict[str, object], max_
     return case, wall, ""
 
 
+def _converged(a: ShaftAgreement) -> str:
+    """yes; stat (not converged by the residuals, its loads stationary: the report); no."""
+    return "yes" if a.converged else ("stat" if a.stationary else "no")
+
+
 def one(
     root: Path, name: str, overrides: dict[str, object], max_time: float
 ) -> tuple[str, Path | None]:
@@ -134,7 +139,7 @@ def one(
         return f"  {name:34s} {why}", None
     a = shaft_agreement(case)
     line = (
-        f"  {name:34s} {a.cells:6d} {'yes' if a.converged else 'no':>5s}"
+        f"  {name:34s} {a.cells:6d} {_converged(a):>5s}"
         f" {a.max_vertical_stress_Pa:9.1f} {a.janssen_max_vertical_stress_Pa:9.1f}"
         f" {a.ratio_max:6.3f} {_ratio(a.ratio_above_switch)} {a.plateau_mean_ratio:6.3f}"
         f" {a.switch_stress_peak_Pa:9.1f}"
@@ -159,9 +164,10 @@ def mesh_changes(cases: dict[str, Path]) -> str:
 
 def richardson_line(cases: dict[str, Path]) -> str | None:
     """Richardson extrapolation (foam_bulk.richardson) of the largest shaft stress, the
-    switch peak and band from the three finest levels, or None unless all three converged."""
+    switch peak and band from the three finest levels, or None unless all three converged
+    (or stopped at a residual floor with stationary loads: the report's check)."""
     runs = [shaft_agreement(cases[lv]) for lv in LEVELS if lv in cases][-3:]
-    if len(runs) != 3 or not all(a.converged for a in runs):
+    if len(runs) != 3 or not all(a.converged or a.stationary for a in runs):
         return None
     cells = [a.cells for a in runs]
     parts = []

@@ -57,6 +57,8 @@ class ShaftAgreement:
     plateau_mean_ratio: float  # mean sigma/sigma_J away from the ends
     switch_stress_peak_Pa: float
     switch_stress_band_Pa: float  # mean wall normal stress within SWITCH_BAND of the transition
+    #: not converged, but the report found its loads stationary (change_since_previous_write)
+    stationary: bool = False
 
 
 @dataclass(frozen=True)
@@ -182,4 +184,5 @@ def shaft_agreement(case: Path | str) -> ShaftAgreement:
         plateau_mean_ratio=float(ratio.mean()),
         switch_stress_peak_Pa=float(report["switch_stress_peak_Pa"]),
         switch_stress_band_Pa=switch_band_mean(case),
+        stationary=bool((report.get("change_since_previous_write") or {}).get("stationary")),
     )

@@ -24,10 +24,11 @@ from foam_bulk.cli import main
 from foam_bulk.errors import ReportError, RunError
 from foam_bulk.export import export_case, read_export
 from foam_bulk.openfoam import plugin_library
-from foam_bulk.report import Options, build_report, read_case
+from foam_bulk.report import Options, build_report, read_case, save_json
 from foam_bulk.report_md import write_report
 from foam_bulk.runner import results_present, run_case
 from foam_bulk.scene import load_scene
+from foam_bulk.silo_check import shaft_agreement
 
 SLOT = f"""
 [material]
@@ -316,6 +317,10 @@ def test_stationary_at_a_residual_floor(paper_case: Path, tmp_path: Path) -> Non
     assert change["stationary"] and change["wall_normal_stress_rel_L2"] < 0.01
     assert rep.verdict[0].startswith("NOT converged by the residuals")
     assert "stationary (all within 1 %)" in rep.verdict[1]
+    (case / "report").mkdir()
+    save_json(rep, case / "report" / "report.json")
+    agreement = shaft_agreement(case)  # bench-silo's "stat"
+    assert agreement.stationary and not agreement.converged
     before = _copy(case, tmp_path / "before")
     _times_after(before, change["previous_time"])
     rep0 = build_report(read_case(before))
