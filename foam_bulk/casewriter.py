@@ -97,6 +97,7 @@ def _transport(scene: Scene) -> dict[tuple[str, ...], Any]:
         (c, "gammaDotMin"): mod.gamma_dot_min,
         (c, "pMin"): mod.p_min,
         (c, "nuRelax"): mod.nu_relax,
+        (c, "nuRelaxMin"): mod.nu_relax_min,
         (c, "lengthScale"): mod.length_scale,
         (c, "writeFields"): mod.write_fields,
     }

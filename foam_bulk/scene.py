@@ -18,7 +18,8 @@ A scene is a TOML file (``cases/<name>/scene.toml``)::
     # cells_radial, cells_shaft, cells_hopper, wall_grading, outlet_grading, wedge_angle_deg
 
     [model]                         # the plug-in's numerics
-    # state, cap, eta, nu_max, gamma_dot_min, p_min, nu_relax, write_fields, length_scale
+    # state, cap, eta, nu_max, gamma_dot_min, p_min, nu_relax, nu_relax_min, write_fields,
+    # length_scale
 
     [wall]
     type = "noSlip"
@@ -69,6 +70,11 @@ __all__ = [
 LEVELS: dict[str, int] = {"coarse": 8, "medium": 16, "fine": 32, "xfine": 64, "xxfine": 128}
 #: cell height over mean cell width in the shaft
 ASPECT = 2.0
+#: default smallest per-cell relaxation factor of nu (plug-in nuRelaxMin; issue 5: with the
+#: one factor 0.3 phi_i 40 on the extra-fine mesh does not settle, p residual 2-5e-2; with
+#: each cell's own factor down to 0.02 it reaches a floor of 1e-4 with stationary loads, and
+#: nu_relax 1 converges on the medium mesh where the one factor does not)
+NU_RELAX_MIN = 0.02
 #: default nonlocal length of the strain rate (plug-in lengthScale), in shaft diameters
 LENGTH_SCALE_DIAMETERS = 0.05
 
@@ -169,6 +175,15 @@ SPEC: dict[str, dict[str, _Key]] = {
         "gamma_dot_min": _Key("float", "1/s", 1e-4, check=_pos, expect="> 0"),
         "p_min": _Key("float", "Pa", 0.0, check=_nonneg, expect=">= 0"),
         "nu_relax": _Key("float", "-", 0.3, check=lambda x: 0 < x <= 1, expect="in (0, 1]"),
+        "nu_relax_min": _Key(
+            "float",
+            "-",
+            None,
+            check=lambda x: 0 < x <= 1,
+            expect="in (0, 1]",
+            doc="adaptive relaxation of nu (plug-in nuRelaxMin): a cell whose update "
+            "oscillates lowers its factor down to this; default 0.02; nu_relax: off",
+        ),
         "length_scale": _Key(
             "float",
             "m",
@@ -266,6 +281,7 @@ class ModelSettings:
     nu_relax: float
     write_fields: bool
     length_scale: float  # m: eq 2 with max(local, smoothed over it) (plug-in lengthScale)
+    nu_relax_min: float  # adaptive relaxation down to it (plug-in nuRelaxMin); nu_relax: off
 
 
 @dataclass(frozen=True)
@@ -689,6 +705,22 @@ def _bulk_density(
     return rho, est
 
 
+def _nu_relax_min(name: str, values: dict[str, Any], records: dict[str, Setting]) -> float:
+    """[model] nu_relax_min: at most nu_relax; by default NU_RELAX_MIN (or nu_relax if that
+    is smaller: one factor everywhere)."""
+    relax, low = values["model.nu_relax"], values["model.nu_relax_min"]
+    if low is None:
+        low = min(NU_RELAX_MIN, float(relax))
+        records["model.nu_relax_min"] = Setting(
+            low, "-", f"default: {NU_RELAX_MIN:g}, at most nu_relax (adaptive relaxation: "
+            "the extra-fine phi_i 40 silo settles with it, 5-18 % more iterations elsewhere)")
+        return low
+    if low > relax:
+        msg = f"{name}: [model] nu_relax_min = {low}: expected <= nu_relax = {relax}"
+        raise SceneError(msg)
+    return float(low)
+
+
 def _cap(
     name: str,
     values: dict[str, Any],
@@ -932,6 +964,7 @@ def load_scene(path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None
         nu_relax=values["model.nu_relax"],
         write_fields=values["model.write_fields"],
         length_scale=length_scale,
+        nu_relax_min=_nu_relax_min(name, values, records),
     )
     solver = _solver(notes, values, records, silo, mesh, model.nu_max, outlet)
     if (rng := pe_range(material)) is not None:

@@ -266,6 +266,8 @@ BAD = [
     ("rhoB", 0, "keyword rhoB = 0 is out of range: expected > 0"),
     ("nuRelax", 1.5, "keyword nuRelax = 1.5 is out of range: expected > 0 and <= 1"),
     ("nuRelax", 0, "keyword nuRelax = 0 is out of range: expected > 0 and <= 1"),
+    ("nuRelaxMin", 0, "keyword nuRelaxMin = 0 is out of range: expected > 0 and <= 1"),
+    ("nuRelaxMin", 1.5, "keyword nuRelaxMin = 1.5 is out of range: expected > 0 and <= 1"),
     ("state", "frozen", "keyword state = frozen is unknown: expected one of"),
     ("gammaDotMin", -1e-6, "keyword gammaDotMin = -1e-06 is out of range: expected > 0"),
     ("lengthScale", -0.01, "keyword lengthScale = -0.01 is out of range: expected >= 0"),

@@ -308,7 +308,9 @@ def test_stationary_at_a_residual_floor(paper_case: Path, tmp_path: Path) -> Non
     reports, one of each write."""
     case = _copy(paper_case, tmp_path)
     last = json.loads((case / "run.json").read_text())["last_time"]
-    end = 30 * math.ceil((last + 120) / 30)  # a multiple of the write interval (30)
+    # a multiple of the write interval (30); the restart disturbs p (its residual jumps to
+    # 4e-3 and falls back within about 100 iterations), so compare well after it
+    end = 30 * math.ceil((last + 240) / 30)
     FoamFile(case / "system/controlDict")["endTime"] = end
     assert run_case(case, resume=True, tolerance=1e-12).status == "finished"
     rep = build_report(read_case(case))

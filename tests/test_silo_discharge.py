@@ -318,3 +318,24 @@ def test_transient_agrees_with_steady_on_other_silos(
     transient = shaft_agreement(case)
     change = transient.max_vertical_stress_Pa / steady.max_vertical_stress_Pa - 1
     assert abs(change) < 1e-3, change
+
+
+@pytest.mark.openfoam
+def test_adaptive_relaxation_converges_where_one_factor_oscillates(tmp_path: Path) -> None:
+    """nu unrelaxed (nu_relax 1) on the medium mesh from a cold start: with the one factor
+    everywhere the run does not settle; with each cell's own factor (nu_relax_min, the
+    plug-in's nuRelaxMin: halved where the update reverses) it converges to the answer."""
+    base = {**FRICTION, "mesh.level": ("medium", "test"), "model.nu_relax": (1.0, "test"),
+            "solver.mesh_sequence": (False, "test"), "solver.iterations": (800, "test")}
+    plain = write_case(load_scene(PAPER, {**base, "model.nu_relax_min": (1.0, "test")}),
+                       tmp_path / "plain").case
+    result = run_case(plain)
+    assert result.status == "finished" and result.final_residuals["p"] > 1e-4
+    assert "adaptive relaxation" not in (plain / "log.simpleFoam").read_text()
+    adaptive = _run_with(tmp_path, "adaptive", {**base, "model.nu_relax_min": (0.02, "test")})
+    run = json.loads((adaptive / "run.json").read_text())
+    assert run["converged"] and run["iterations"] < 800
+    log = (adaptive / "log.simpleFoam").read_text()
+    assert "DruckerPragerCap: adaptive relaxation: " in log
+    a = shaft_agreement(adaptive)
+    assert abs(a.ratio_max - 1) < 0.05 and abs(a.plateau_mean_ratio - 1) < 0.01, a

@@ -171,6 +171,7 @@ void Foam::viscosityModels::DruckerPragerCap::readCoeffs()
     gammaDotMin_ = readChecked(d, "gammaDotMin", false, 1e-6, 0, true);
     pMin_ = readChecked(d, "pMin", false, 0, 0, false);
     nuRelax_ = readChecked(d, "nuRelax", false, 1, 0, true, 1);
+    nuRelaxMin_ = readChecked(d, "nuRelaxMin", false, nuRelax_, 0, true, nuRelax_);
     lengthScale_ = readChecked(d, "lengthScale", false, 0, 0, false);
 
     writeFields_ = d.getOrDefault<Switch>("writeFields", false);
@@ -631,6 +632,9 @@ Foam::viscosityModels::DruckerPragerCap::DruckerPragerCap
     gammaDotMin_(1e-6),
     pMin_(0),
     nuRelax_(1),
+    nuRelaxMin_(1),
+    cellRelax_(),
+    lastUpdate_(),
     lengthScale_(0),
     writeFields_(false),
     pName_("p"),
@@ -671,13 +675,59 @@ void Foam::viscosityModels::DruckerPragerCap::correct()
 
     tmp<volScalarField> tnuNew = calcNu();
 
-    if (nuRelax_ < 1)
+    if (nuRelaxMin_ < nuRelax_)
+    {
+        relaxAdaptive(tnuNew());
+    }
+    else if (nuRelax_ < 1)
     {
         nu_ = nuRelax_*tnuNew() + (1 - nuRelax_)*nu_;
     }
     else
     {
         nu_ = tnuNew;
+    }
+}
+
+
+void Foam::viscosityModels::DruckerPragerCap::relaxAdaptive
+(
+    const volScalarField& nuNew
+)
+{
+    const scalarField& nuNewI = nuNew.primitiveField();
+    const scalarField& nuI = nu_.primitiveField();
+    if (cellRelax_.size() != nuI.size())
+    {
+        cellRelax_.setSize(nuI.size(), nuRelax_);
+        lastUpdate_.setSize(nuI.size(), Zero);
+    }
+
+    // The boundary values as with the one factor nuRelax
+    volScalarField relaxed(nuRelax_*nuNew + (1 - nuRelax_)*nu_);
+    scalarField& relaxedI = relaxed.primitiveFieldRef();
+    label damped = 0;
+    forAll(nuI, celli)
+    {
+        const scalar update = nuNewI[celli] - nuI[celli];
+        scalar& f = cellRelax_[celli];
+        f = update*lastUpdate_[celli] < 0
+          ? max(nuRelaxMin_, 0.5*f)
+          : min(nuRelax_, 1.2*f);
+        if (f < nuRelax_)
+        {
+            ++damped;
+        }
+        lastUpdate_[celli] = update;
+        relaxedI[celli] = nuI[celli] + f*update;
+    }
+    nu_ = relaxed;
+
+    if (U_.time().writeTime())
+    {
+        Info<< "DruckerPragerCap: adaptive relaxation: "
+            << returnReduce(damped, sumOp<label>())
+            << " cells below nuRelax " << nuRelax_ << endl;
     }
 }
 

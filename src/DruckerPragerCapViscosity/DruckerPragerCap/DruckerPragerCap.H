@@ -57,6 +57,13 @@ Description
       it enters.
       It is the registered field "pe", written and read on restart.
 
+    Under-relaxation between iterations (not in the paper): nu becomes
+    nu + f (nu_new - nu) with f = nuRelax. With nuRelaxMin < nuRelax the
+    factor is each cell's own (adaptive): a cell whose update reverses its
+    sign from one correct() to the next (an oscillation) halves f, down to
+    nuRelaxMin, and one whose update keeps its sign grows f by 1.2, up to
+    nuRelax; the count of cells below nuRelax is logged at write times.
+
     Whether p is kinematic (simpleFoam, pimpleFoam) or in Pa (interFoam) is
     detected from the dimensions of the pressure field.
 
@@ -92,6 +99,7 @@ Usage
         gammaDotMin | strain-rate floor [1/s]              | no       | 1e-6
         pMin        | smallest p_e [Pa]                    | no       | 0
         nuRelax     | under-relaxation of nu, (0, 1]       | no       | 1
+        nuRelaxMin  | adaptive: smallest factor, (0, nuRelax] | no    | nuRelax
         lengthScale | strain-rate smoothing length [m]     | no       | 0
         writeFields | write q0, pe and yielded             | no       | no
         pName       | name of the pressure field           | no       | p
@@ -113,6 +121,7 @@ Usage
         nuMax       100;
         gammaDotMin 1e-6;
         nuRelax     0.5;
+        nuRelaxMin  0.02;
         writeFields yes;
     }
     \endverbatim
@@ -214,6 +223,16 @@ private:
         //- Under-relaxation factor of nu between iterations (0, 1]
         scalar nuRelax_;
 
+        //- Smallest per-cell factor of the adaptive relaxation, (0, nuRelax];
+        //  nuRelax: the one factor nuRelax everywhere
+        scalar nuRelaxMin_;
+
+        //- Per-cell relaxation factor (adaptive relaxation)
+        scalarField cellRelax_;
+
+        //- Per-cell nu update of the previous correct() (adaptive relaxation)
+        scalarField lastUpdate_;
+
         //- Length over which the strain rate is smoothed [m]; 0: local
         scalar lengthScale_;
 
@@ -267,6 +286,9 @@ private:
         //- Allocate the optional fields
         void makeFields();
 
+        //- nu towards nuNew with each cell's own factor (nuRelaxMin < nuRelax)
+        void relaxAdaptive(const volScalarField& nuNew);
+
 
 public:
 
@@ -304,7 +326,8 @@ public:
             return nu_.boundaryField()[patchi];
         }
 
-        //- Correct the laminar viscosity (with under-relaxation nuRelax)
+        //- Correct the laminar viscosity (with under-relaxation nuRelax,
+        //  per cell down to nuRelaxMin)
         virtual void correct();
 
         //- Read transportProperties dictionary
