@@ -98,6 +98,7 @@ def _transport(scene: Scene) -> dict[tuple[str, ...], Any]:
         (c, "pMin"): mod.p_min,
         (c, "nuRelax"): mod.nu_relax,
         (c, "nuRelaxMin"): mod.nu_relax_min,
+        (c, "nuRelaxStall"): mod.nu_relax_stall,
         (c, "lengthScale"): mod.length_scale,
         (c, "writeFields"): mod.write_fields,
     }

@@ -18,8 +18,8 @@ A scene is a TOML file (``cases/<name>/scene.toml``)::
     # cells_radial, cells_shaft, cells_hopper, wall_grading, outlet_grading, wedge_angle_deg
 
     [model]                         # the plug-in's numerics
-    # state, cap, eta, nu_max, gamma_dot_min, p_min, nu_relax, nu_relax_min, write_fields,
-    # length_scale
+    # state, cap, eta, nu_max, gamma_dot_min, p_min, nu_relax, nu_relax_min, nu_relax_stall,
+    # write_fields, length_scale
 
     [wall]
     type = "noSlip"
@@ -70,10 +70,12 @@ __all__ = [
 LEVELS: dict[str, int] = {"coarse": 8, "medium": 16, "fine": 32, "xfine": 64, "xxfine": 128}
 #: cell height over mean cell width in the shaft
 ASPECT = 2.0
-#: default smallest per-cell relaxation factor of nu (plug-in nuRelaxMin; issue 5: with the
-#: one factor 0.3 phi_i 40 on the extra-fine mesh does not settle, p residual 2-5e-2; with
-#: each cell's own factor down to 0.02 it reaches a floor of 1e-4 with stationary loads, and
-#: nu_relax 1 converges on the medium mesh where the one factor does not)
+#: default smallest per-cell relaxation factor of nu (plug-in nuRelaxMin): once the
+#: iteration stalls (200 corrections without a new low of the nu update) each cell gets its
+#: own factor, halved where its update reverses (issue 5: with the one factor 0.3 phi_i 40
+#: on the extra-fine mesh does not settle, p residual 2-5e-2; with it, it reaches a floor
+#: of 1e-4 with stationary loads; nu_relax 1 converges on the medium mesh; a run that
+#: converges never stalls and is unchanged)
 NU_RELAX_MIN = 0.02
 #: default nonlocal length of the strain rate (plug-in lengthScale), in shaft diameters
 LENGTH_SCALE_DIAMETERS = 0.05
@@ -181,8 +183,18 @@ SPEC: dict[str, dict[str, _Key]] = {
             None,
             check=lambda x: 0 < x <= 1,
             expect="in (0, 1]",
-            doc="adaptive relaxation of nu (plug-in nuRelaxMin): a cell whose update "
-            "oscillates lowers its factor down to this; default 0.02; nu_relax: off",
+            doc="adaptive relaxation of nu (plug-in nuRelaxMin): once the iteration "
+            "stalls, a cell whose update oscillates lowers its factor down to this; "
+            "default 0.02; nu_relax: off",
+        ),
+        "nu_relax_stall": _Key(
+            "int",
+            "iterations",
+            200,
+            check=lambda x: x >= 0,
+            expect=">= 0",
+            doc="the adaptive relaxation starts after this many iterations without a new "
+            "low of the nu update (plug-in nuRelaxStall); 0: from the start",
         ),
         "length_scale": _Key(
             "float",
@@ -282,6 +294,7 @@ class ModelSettings:
     write_fields: bool
     length_scale: float  # m: eq 2 with max(local, smoothed over it) (plug-in lengthScale)
     nu_relax_min: float  # adaptive relaxation down to it (plug-in nuRelaxMin); nu_relax: off
+    nu_relax_stall: int  # iterations of a stall before it starts (plug-in nuRelaxStall)
 
 
 @dataclass(frozen=True)
@@ -712,8 +725,8 @@ def _nu_relax_min(name: str, values: dict[str, Any], records: dict[str, Setting]
     if low is None:
         low = min(NU_RELAX_MIN, float(relax))
         records["model.nu_relax_min"] = Setting(
-            low, "-", f"default: {NU_RELAX_MIN:g}, at most nu_relax (adaptive relaxation: "
-            "the extra-fine phi_i 40 silo settles with it, 5-18 % more iterations elsewhere)")
+            low, "-", f"default: {NU_RELAX_MIN:g}, at most nu_relax (adaptive relaxation "
+            "once the iteration stalls; the extra-fine phi_i 40 silo settles with it)")
         return low
     if low > relax:
         msg = f"{name}: [model] nu_relax_min = {low}: expected <= nu_relax = {relax}"
@@ -965,6 +978,7 @@ def load_scene(path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None
         write_fields=values["model.write_fields"],
         length_scale=length_scale,
         nu_relax_min=_nu_relax_min(name, values, records),
+        nu_relax_stall=values["model.nu_relax_stall"],
     )
     solver = _solver(notes, values, records, silo, mesh, model.nu_max, outlet)
     if (rng := pe_range(material)) is not None:

@@ -30,7 +30,7 @@ EXAMPLE = project_root() / "cases" / "example-powder" / "material.json"
 COEFFS = [
     "rhoB", "tanPhiBeta", "d0", "md", "state", "rhoB0", "rhoS", "Gamma", "p0", "cap",
     "R0", "GammaR", "eta", "nuMax", "gammaDotMin", "pMin", "nuRelax", "nuRelaxMin",
-    "lengthScale",
+    "nuRelaxStall", "lengthScale",
     "writeFields",
 ]  # fmt: skip
 
@@ -104,7 +104,8 @@ def test_transport_properties_are_the_plugin_interface(paper_case: Path) -> None
     assert tp["DruckerPragerCapCoeffs"]["eta"] == 10.0
     assert tp["DruckerPragerCapCoeffs"]["nuMax"] == 30000.0
     assert tp["DruckerPragerCapCoeffs"]["nuRelax"] == 0.3
-    assert tp["DruckerPragerCapCoeffs"]["nuRelaxMin"] == 0.02  # adaptive, per cell
+    assert tp["DruckerPragerCapCoeffs"]["nuRelaxMin"] == 0.02  # adaptive, per cell,
+    assert tp["DruckerPragerCapCoeffs"]["nuRelaxStall"] == 200  # once the iteration stalls
     assert tp["DruckerPragerCapCoeffs"]["lengthScale"] == 0.05  # default: D/20 (D = 1 m)
 
 

@@ -61,6 +61,8 @@ def test_converges_by_itself(discharged: Path) -> None:
     assert run["iterations"] < 1000
     assert run["tolerance"] == 1e-5  # the default (bench-silo: within 0.01 % of 1e-6)
     assert max(run["final_residuals"][k] for k in ("p", "Ux", "Uz")) < run["tolerance"]
+    # a run that converges never stalls: the one factor nu_relax throughout
+    assert "adaptive relaxation" not in (discharged / "log.simpleFoam").read_text()
     # it flows: the material yields in the hopper and the shaft slides as a plug
     yielded = np.asarray(
         __import__("foamlib").FoamFieldFile(discharged / f"{run['last_time']:g}" / "yielded")
@@ -324,18 +326,27 @@ def test_transient_agrees_with_steady_on_other_silos(
 def test_adaptive_relaxation_converges_where_one_factor_oscillates(tmp_path: Path) -> None:
     """nu unrelaxed (nu_relax 1) on the medium mesh from a cold start: with the one factor
     everywhere the run does not settle; with each cell's own factor (nu_relax_min, the
-    plug-in's nuRelaxMin: halved where the update reverses) it converges to the answer."""
+    plug-in's nuRelaxMin: halved where the update reverses), from the start
+    (nu_relax_stall 0) or once the plug-in sees the nu update stall (here after 50
+    iterations without a new low), it converges to the answer."""
     base = {**FRICTION, "mesh.level": ("medium", "test"), "model.nu_relax": (1.0, "test"),
-            "solver.mesh_sequence": (False, "test"), "solver.iterations": (800, "test")}
-    plain = write_case(load_scene(PAPER, {**base, "model.nu_relax_min": (1.0, "test")}),
+            "solver.mesh_sequence": (False, "test"), "solver.iterations": (1500, "test")}
+    plain = write_case(load_scene(PAPER, {**base, "model.nu_relax_min": (1.0, "test"),
+                                          "solver.iterations": (800, "test")}),
                        tmp_path / "plain").case
     result = run_case(plain)
     assert result.status == "finished" and result.final_residuals["p"] > 1e-4
     assert "adaptive relaxation" not in (plain / "log.simpleFoam").read_text()
-    adaptive = _run_with(tmp_path, "adaptive", {**base, "model.nu_relax_min": (0.02, "test")})
-    run = json.loads((adaptive / "run.json").read_text())
-    assert run["converged"] and run["iterations"] < 800
-    log = (adaptive / "log.simpleFoam").read_text()
-    assert "DruckerPragerCap: adaptive relaxation: " in log
-    a = shaft_agreement(adaptive)
-    assert abs(a.ratio_max - 1) < 0.05 and abs(a.plateau_mean_ratio - 1) < 0.01, a
+    for stall in (0, 50):
+        adaptive = _run_with(tmp_path, f"stall-{stall}", {
+            **base, "model.nu_relax_min": (0.02, "test"),
+            "model.nu_relax_stall": (stall, "test")})
+        run = json.loads((adaptive / "run.json").read_text())
+        assert run["converged"] and run["iterations"] < 1000, (stall, run["iterations"])
+        log = (adaptive / "log.simpleFoam").read_text()
+        assert "DruckerPragerCap: adaptive relaxation: " in log  # its count at the writes
+        if stall:
+            start = log.index("DruckerPragerCap: adaptive relaxation on at time ")
+            assert stall < int(log[start:].split()[6].rstrip(":")) < run["iterations"]
+        a = shaft_agreement(adaptive)
+        assert abs(a.ratio_max - 1) < 0.05 and abs(a.plateau_mean_ratio - 1) < 0.01, a

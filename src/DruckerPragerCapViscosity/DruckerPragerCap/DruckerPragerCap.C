@@ -172,6 +172,10 @@ void Foam::viscosityModels::DruckerPragerCap::readCoeffs()
     pMin_ = readChecked(d, "pMin", false, 0, 0, false);
     nuRelax_ = readChecked(d, "nuRelax", false, 1, 0, true, 1);
     nuRelaxMin_ = readChecked(d, "nuRelaxMin", false, nuRelax_, 0, true, nuRelax_);
+    nuRelaxStall_ = label
+    (
+        readChecked(d, "nuRelaxStall", false, 200, 0, false)
+    );
     lengthScale_ = readChecked(d, "lengthScale", false, 0, 0, false);
 
     writeFields_ = d.getOrDefault<Switch>("writeFields", false);
@@ -633,6 +637,10 @@ Foam::viscosityModels::DruckerPragerCap::DruckerPragerCap
     pMin_(0),
     nuRelax_(1),
     nuRelaxMin_(1),
+    nuRelaxStall_(200),
+    adaptive_(false),
+    bestUpdate_(GREAT),
+    sinceBest_(0),
     cellRelax_(),
     lastUpdate_(),
     lengthScale_(0),
@@ -675,7 +683,33 @@ void Foam::viscosityModels::DruckerPragerCap::correct()
 
     tmp<volScalarField> tnuNew = calcNu();
 
-    if (nuRelaxMin_ < nuRelax_)
+    if (nuRelaxMin_ < nuRelax_ && !adaptive_)
+    {
+        // The adaptive relaxation starts once the relative nu update has not
+        // fallen to 0.9 of its lowest for nuRelaxStall corrections
+        const scalar update =
+            gSum(mag(tnuNew().primitiveField() - nu_.primitiveField()))
+           /max(gSum(nu_.primitiveField()), VSMALL);
+        if (nuRelaxStall_ == 0)
+        {
+            adaptive_ = true;
+        }
+        else if (update < 0.9*bestUpdate_)
+        {
+            bestUpdate_ = update;
+            sinceBest_ = 0;
+        }
+        else if (++sinceBest_ >= nuRelaxStall_)
+        {
+            adaptive_ = true;
+            Info<< "DruckerPragerCap: adaptive relaxation on at time "
+                << U_.time().timeName() << ": the relative nu update (" << update
+                << ") has not fallen below 0.9 of its lowest (" << bestUpdate_
+                << ") for " << nuRelaxStall_ << " corrections" << endl;
+        }
+    }
+
+    if (adaptive_)
     {
         relaxAdaptive(tnuNew());
     }

@@ -59,10 +59,13 @@ Description
 
     Under-relaxation between iterations (not in the paper): nu becomes
     nu + f (nu_new - nu) with f = nuRelax. With nuRelaxMin < nuRelax the
-    factor is each cell's own (adaptive): a cell whose update reverses its
-    sign from one correct() to the next (an oscillation) halves f, down to
-    nuRelaxMin, and one whose update keeps its sign grows f by 1.2, up to
-    nuRelax; the count of cells below nuRelax is logged at write times.
+    factor becomes each cell's own (adaptive) once the iteration stalls: when
+    the relative update sum|nu_new - nu|/sum(nu) has not fallen below 0.9 of
+    its lowest for nuRelaxStall corrections (logged). Then a cell whose update
+    reverses its sign from one correct() to the next (an oscillation) halves
+    f, down to nuRelaxMin, and one whose update keeps its sign grows f by 1.2,
+    up to nuRelax; the count of cells below nuRelax is logged at write times.
+    A run that converges never stalls and keeps the one factor.
 
     Whether p is kinematic (simpleFoam, pimpleFoam) or in Pa (interFoam) is
     detected from the dimensions of the pressure field.
@@ -100,6 +103,7 @@ Usage
         pMin        | smallest p_e [Pa]                    | no       | 0
         nuRelax     | under-relaxation of nu, (0, 1]       | no       | 1
         nuRelaxMin  | adaptive: smallest factor, (0, nuRelax] | no    | nuRelax
+        nuRelaxStall | corrections of a stall before it starts | no     | 200
         lengthScale | strain-rate smoothing length [m]     | no       | 0
         writeFields | write q0, pe and yielded             | no       | no
         pName       | name of the pressure field           | no       | p
@@ -226,6 +230,19 @@ private:
         //- Smallest per-cell factor of the adaptive relaxation, (0, nuRelax];
         //  nuRelax: the one factor nuRelax everywhere
         scalar nuRelaxMin_;
+
+        //- Corrections without a new low of the nu update before the adaptive
+        //  relaxation starts (0: from the first)
+        label nuRelaxStall_;
+
+        //- The adaptive relaxation is on
+        bool adaptive_;
+
+        //- Lowest relative nu update so far, sum|nuNew - nu|/sum(nu)
+        scalar bestUpdate_;
+
+        //- Corrections since the last new low of the update
+        label sinceBest_;
 
         //- Per-cell relaxation factor (adaptive relaxation)
         scalarField cellRelax_;
