@@ -113,7 +113,12 @@ def make_run_report(root: Path, dirname: str, overrides: dict[str, object], max_
     try:
         run_case(case, max_time=max_time, initial_state=initial_state)
     except RunError as exc:
-        return None, time.perf_counter() - start, f"run failed: {str(exc).splitlines()[0]}"
+        # a run stopped at the time limit wrote its state: the report says whether its
+        # loads still move (a residual floor: "stat" in the table)
+        record = case / "run.json"
+        status = json.loads(record.read_text()).get("status") if record.is_file() else None
+        if status != "time-limit":
+            return None, time.perf_counter() - start, f"run failed: {str(exc).splitlines()[0]}"
     wall = time.perf_counter() - start
     try:
         report = build_report(read_case(case))

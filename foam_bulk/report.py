@@ -1270,7 +1270,7 @@ def _change_sentence(change: Mapping[str, Any], solver: str) -> str:
         return text + (f"too few {steps} between the writes to tell a floor from a drift "
                        f"(at least {change['min_steps']}: a larger [solver] write_interval).")
     return text + ("still moving: go on with 'foam-bulk run --continue', or, if the "
-                   "residuals oscillate, lower [model] nu_relax.")
+                   "residuals oscillate, lower [model] nu_relax or nu_relax_stall.")
 
 
 def save_json(rep: Report, path: Path) -> None:
