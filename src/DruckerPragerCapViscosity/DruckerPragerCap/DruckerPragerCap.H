@@ -102,8 +102,8 @@ Usage
         gammaDotMin | strain-rate floor [1/s]              | no       | 1e-6
         pMin        | smallest p_e [Pa]                    | no       | 0
         nuRelax     | under-relaxation of nu, (0, 1]       | no       | 1
-        nuRelaxMin  | adaptive: smallest factor, (0, nuRelax] | no    | nuRelax
-        nuRelaxStall | corrections of a stall before it starts | no     | 200
+        nuRelaxMin  | adaptive: least factor, (0, nuRelax] | no       | nuRelax
+        nuRelaxStall | stalled corrections before it starts | no      | 200
         lengthScale | strain-rate smoothing length [m]     | no       | 0
         writeFields | write q0, pe and yielded             | no       | no
         pName       | name of the pressure field           | no       | p
