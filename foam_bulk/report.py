@@ -7,9 +7,9 @@ Reading (never writing) the case:
 - the latest written time through pyvista's OpenFOAM reader (``case.foam``): the cells'
   ``p``, ``U``, ``nu`` and the wall faces' ``p`` and ``wallShearStress``; the face fluxes
   ``phi`` of the outlet and the top with foamlib;
-- for a run that did not converge, the written time before the latest as well: how much
-  its loads still changed (:data:`STATIONARY_CHANGE`), which tells a residual floor with
-  stresses that no longer move from a run that is still on its way;
+- for a run that did not converge, an earlier write as well (:func:`_previous_write`):
+  how much its loads still changed (:data:`STATIONARY_CHANGE`), which tells a residual
+  floor with stresses that no longer move from a run that is still on its way;
 - the residual history (``postProcessing/solverInfo``, else the solver's log).
 
 Units: the solver's ``p``, ``nu`` and ``wallShearStress`` are kinematic; every stress
@@ -68,6 +68,7 @@ __all__ = [
     "band_mean",
     "beverloo",
     "build_report",
+    "change_label",
     "model_janssen_profile",
     "model_wall_law",
     "read_case",
@@ -129,7 +130,7 @@ class CaseData:
     outlet_flux_m3_s: float  # through the mesh's outlet patch (outflow > 0)
     top_flux_m3_s: float  # through the top patch (inflow > 0)
     notes: list[str] = field(default_factory=list)
-    previous_time: float | None = None  # the written time before the latest (None: none)
+    previous_time: float | None = None  # the earlier write to compare with (None: one write)
 
     def value(self, section: str, key: str, default: Any = None) -> Any:
         """A value of scene.json's ``values`` (else scene.toml's, else ``default``)."""
@@ -273,16 +274,18 @@ def read_case(case: Path | str) -> CaseData:
     return data
 
 
-def _step(data: CaseData) -> tuple[str, float]:
-    """The solver and its step: 1 iteration (simpleFoam) or [solver] delta_t [s]."""
+def _step(data: CaseData) -> tuple[str, float, int]:
+    """The solver, its step (1 iteration for simpleFoam, else [solver] delta_t [s]) and the
+    steps a stationarity check needs (STATIONARY_MIN_STEPS)."""
     solver = str(data.value("solver", "name", "simpleFoam"))
+    min_steps = STATIONARY_MIN_STEPS.get(solver, STATIONARY_MIN_STEPS["simpleFoam"])
     if solver == "simpleFoam":
-        return solver, 1.0
+        return solver, 1.0, min_steps
     try:
         step = float(data.value("solver", "delta_t", 0.0) or 0.0)
     except (TypeError, ValueError):
         step = 0.0
-    return solver, step if step > 0 else 1.0
+    return solver, step if step > 0 else 1.0, min_steps
 
 
 def _previous_write(data: CaseData, earlier: list[float]) -> float | None:
@@ -295,8 +298,8 @@ def _previous_write(data: CaseData, earlier: list[float]) -> float | None:
         interval = float(data.value("solver", "write_interval", 0.0) or 0.0)
     except (TypeError, ValueError):
         interval = 0.0
-    solver, step = _step(data)
-    span = max(interval, step * STATIONARY_MIN_STEPS.get(solver, 1))
+    _solver, step, min_steps = _step(data)
+    span = max(interval, step * min_steps)
     far = [t for t in earlier if t <= data.time - span * (1 - 1e-9)]
     return far[-1] if far else earlier[-1]
 
@@ -1064,8 +1067,8 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
         "janssen_wall_carried_weight_fraction": "-",
         "shaft_wall_friction_mobilised": "- (median over the shaft's wall faces of tau_w / "
         "(c_w + k sigma_n), the model's wall law at the simulated sigma_n; Janssen assumes 1)",
-        "change_since_previous_write": "relative changes (-) of the loads from the written "
-        "time before the latest (previous_time, interval: iterations or s) to the latest; "
+        "change_since_previous_write": "relative changes (-) of the loads from an earlier "
+        "write (previous_time, interval: iterations or s) to the latest; "
         f"stationary: all within {STATIONARY_CHANGE:g}; null for a converged run or one write",
         "profiles": "height_m, depth_m, radius_m in m; *_Pa in Pa",
     }
@@ -1122,8 +1125,8 @@ def _loads(case: Path, silo: SiloGeometry, wall_faces: Mapping[str, Any],
 def _change_since_previous(data: CaseData, silo: SiloGeometry, rho_b: float, plane: bool,
                            latest: _Loads, wall_faces: Mapping[str, Any]
                            ) -> dict[str, Any] | None:
-    """How much the loads changed from the written time before the latest (None if there
-    is none): relative L2 of the wall normal stress profile and the relative change of the
+    """How much the loads changed from the earlier write (None if there is none): relative
+    L2 of the wall normal stress profile and the relative change of the
     shaft's largest vertical stress, the switch peak and the switch band."""
     if data.previous_time is None:
         return None
@@ -1148,9 +1151,8 @@ def _change_since_previous(data: CaseData, silo: SiloGeometry, rho_b: float, pla
     }
     known = [abs(v) for v in changes.values() if v is not None]
     interval = data.time - data.previous_time
-    solver, step = _step(data)
+    _solver, step, min_steps = _step(data)
     steps = round(interval / step)
-    min_steps = STATIONARY_MIN_STEPS.get(solver, STATIONARY_MIN_STEPS["simpleFoam"])
     return {
         "previous_time": data.previous_time,
         "interval": interval,
@@ -1248,6 +1250,13 @@ def verdict(rep: Report) -> list[str]:
     return out
 
 
+def change_label(change: Mapping[str, Any]) -> str:
+    """stationary, still moving, or too few steps (between the two writes) to tell."""
+    if change["stationary"]:
+        return "stationary"
+    return "too few steps to tell" if change["steps"] < change["min_steps"] else "still moving"
+
+
 def _change_sentence(change: Mapping[str, Any], solver: str) -> str:
     parts = []
     for key, what in (("wall_normal_stress_rel_L2", "the wall normal stress"),
@@ -1262,11 +1271,12 @@ def _change_sentence(change: Mapping[str, Any], solver: str) -> str:
     listed = ", ".join(parts[:-1]) + " and " + parts[-1] if len(parts) > 1 else "".join(parts)
     text = (f"From the write at {change['previous_time']:g} to the last ({change['steps']} "
             f"{steps} later) the loads changed" + (f": {listed}; " if listed else "; "))
-    if change["stationary"]:
+    label = change_label(change)
+    if label == "stationary":
         return text + (f"stationary (all within {100 * change['threshold']:g} %); the "
                        "residuals stall at a floor, the loads no longer move, and the numbers "
                        "are the model's answer to that accuracy.")
-    if change["steps"] < change["min_steps"]:
+    if label == "too few steps to tell":
         return text + (f"too few {steps} between the writes to tell a floor from a drift "
                        f"(at least {change['min_steps']}: a larger [solver] write_interval).")
     return text + ("still moving: go on with 'foam-bulk run --continue', or, if the "

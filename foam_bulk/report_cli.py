@@ -7,7 +7,7 @@ import argparse
 from pathlib import Path
 
 from foam_bulk.en1991 import WALL_CLASSES
-from foam_bulk.report import Options
+from foam_bulk.report import Options, change_label
 from foam_bulk.report_md import write_report
 
 __all__ = ["add_arguments", "headline", "run"]
@@ -62,7 +62,7 @@ def headline(numbers: dict[str, object]) -> list[str]:
             f"since the write at {change.get('previous_time'):g}: wall normal stress "
             + (f"{100 * l2:.2f} %" if isinstance(l2, float) else "n/a") + " (L2), switch band "
             + (f"{100 * band:+.2f} %" if isinstance(band, float) else "n/a") + ": "
-            + ("stationary" if change.get("stationary") else "still moving"))
+            + change_label(change))
     if isinstance(rate, float):
         lines.append(f"mass flow {rate:.4g} kg/s; Beverloo "
                      + (f"{bev:.4g} kg/s" if isinstance(bev, float) else "n/a"))

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from foam_bulk.render import render_section
-from foam_bulk.report import Options, Report, build_report, read_case, save_json
+from foam_bulk.report import Options, Report, build_report, change_label, read_case, save_json
 from foam_bulk.report_plots import plot_report
 
 __all__ = ["ReportFiles", "markdown", "write_report"]
@@ -51,8 +51,7 @@ def _change_rows(change: Any) -> list[tuple[str, str]]:
             "switch_stress_peak_rel", "switch_band_mean_normal_stress_rel")]
     return [(f"change since the write at {_num(change['previous_time'])}: wall sigma_n (L2) / "
              "shaft's largest sigma_v / switch peak / switch band",
-             " / ".join(pct) + (" (stationary)" if change.get("stationary") else
-                                " (still moving)"))]
+             " / ".join(pct) + f" ({change_label(change)})")]
 
 
 def markdown(rep: Report, images: list[Path]) -> str:

@@ -191,7 +191,7 @@ SPEC: dict[str, dict[str, _Key]] = {
             "int",
             "iterations",
             200,
-            check=lambda x: x >= 0,
+            check=_nonneg,
             expect=">= 0",
             doc="the adaptive relaxation starts after this many iterations without a new "
             "low of the nu update (plug-in nuRelaxStall); 0: from the start",
