@@ -113,7 +113,9 @@ class MeshCounts:
     lower zone's top cell over its bottom cell (>= 1: finer at the outlet).
     ``wedge_angle_deg`` is the wedge's opening angle (axisymmetric only); ``thickness`` the
     plane silo's out-of-plane size [m]. ``cells_transition`` runs up the rounded transition
-    (0 without one).
+    (0 without one). ``cells_zone`` cells run up each of the two zones ``zone_height`` m
+    high either side of a sharp shaft-hopper corner, graded so that the cell at the corner
+    is ``zone_ratio`` times shorter than the one at the zone's far end (0: no zones).
     """
 
     cells_radial: int
@@ -124,11 +126,14 @@ class MeshCounts:
     wedge_angle_deg: float = 5.0
     thickness: float = 0.1
     cells_transition: int = 0
+    cells_zone: int = 0
+    zone_height: float = 0.0
+    zone_ratio: float = 1.0
 
     @property
     def cells_vertical(self) -> int:
         """Cells up the wall (and up the axis), outlet to top."""
-        return self.cells_shaft + self.cells_lower + self.cells_transition
+        return self.cells_shaft + self.cells_lower + self.cells_transition + 2 * self.cells_zone
 
     @property
     def total(self) -> int:

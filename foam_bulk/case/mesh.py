@@ -19,6 +19,8 @@ __all__ = ["ASPECT", "COURANT", "MIN_STEPS", "mesh_counts", "smallest_cell", "ti
 
 #: cell height over mean cell width in the shaft
 ASPECT = 2.0
+#: height of each graded zone either side of a sharp shaft-hopper corner, in diameters
+ZONE_DIAMETERS = 0.25
 
 
 def mesh_counts(
@@ -31,6 +33,7 @@ def mesh_counts(
     wall_grading: float,
     outlet_grading: float,
     wedge_angle_deg: float,
+    transition_refinement: int = 0,
 ) -> tuple[MeshCounts, dict[str, tuple[int, str]]]:
     """The section's cells and gradings, and each count derived here with its source.
 
@@ -50,18 +53,22 @@ def mesh_counts(
     low_h, shaft_start = (
         silo.transition_zone if not silo.flat_bottom else (flat_bottom_zone(silo),) * 2
     )
+    zone, zone_h, ratio = 0, 0.0, float(2**transition_refinement)
+    if transition_refinement > 0 and silo.transition_tangent == 0 and not silo.flat_bottom:
+        zone_h = min(ZONE_DIAMETERS * silo.diameter, low_h / 2, (silo.height - low_h) / 2)
+        zone = geometric_cells(zone_h, 2, ratio, dz)
     shaft = cells_shaft
     if shaft is None:
-        shaft = max(2, math.ceil((silo.height - shaft_start) / dz - 1e-9))
+        shaft = max(2, math.ceil((silo.height - shaft_start - zone_h) / dz - 1e-9))
         derived["mesh.cells_shaft"] = (shaft, f"{src}: cell height {ASPECT:g} x width")
-    dz_shaft = (silo.height - shaft_start) / shaft
+    dz_shaft = (silo.height - shaft_start - zone_h) / shaft
     transition = 0
     if silo.transition_tangent > 0:
         arc = silo.transition_radius * math.radians(silo.hopper_half_angle_deg)
         transition = max(2, math.ceil(arc / dz_shaft - 1e-9))
     lower = cells_hopper
     if lower is None:
-        lower = geometric_cells(low_h, 2, outlet_grading, dz_shaft)
+        lower = geometric_cells(low_h - zone_h, 2, outlet_grading, dz_shaft)
         derived["mesh.cells_hopper"] = (
             lower, "derived: fewest graded cells whose top one is no taller than the shaft's")
     counts = MeshCounts(
@@ -73,6 +80,9 @@ def mesh_counts(
         wedge_angle_deg=wedge_angle_deg,
         thickness=silo.radius / radial,
         cells_transition=transition,
+        cells_zone=zone,
+        zone_height=zone_h,
+        zone_ratio=ratio if zone else 1.0,
     )
     return counts, derived
 
@@ -124,7 +134,8 @@ def smallest_cell(silo: SiloGeometry, mesh: MeshCounts) -> float:
         edges = (
             (math.dist(c[0], c[1]), q.cells[0], q.grading[0]),
             (math.dist(c[3], c[2]), q.cells[0], q.grading[0]),
-            (math.dist(c[0], c[3]), q.cells[1], q.grading[1]),
+            (math.dist(c[0], c[3]), q.cells[1],
+             q.grading[1] if q.inner_grading is None else q.inner_grading),
             (math.dist(c[1], c[2]), q.cells[1], q.grading[1]),
         )
         for length, n, ratio in edges:

@@ -162,9 +162,15 @@ def _mesh(d: Draft, silo: SiloGeometry) -> MeshCounts:
         wall_grading=v["mesh.wall_grading"],
         outlet_grading=v["mesh.outlet_grading"],
         wedge_angle_deg=v["mesh.wedge_angle_deg"],
+        transition_refinement=v["mesh.transition_refinement"],
     )
     for key, (value, source) in derived.items():
         d.records[key] = Setting(value, "cells", source)
+    k = v["mesh.transition_refinement"]
+    if k > 0 and counts.cells_zone == 0 and d.given("mesh.transition_refinement"):
+        what = "a flat bottom" if silo.flat_bottom else "a rounded transition"
+        d.notes.append(f"[mesh] transition_refinement = {k} is not applied: it grades the "
+                       f"mesh towards a sharp shaft-hopper corner, and this silo has {what}")
     return counts
 
 
