@@ -42,6 +42,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--particle-size", type=float, metavar="M",
                         help="particle size [m] for Beverloo (default: the scene's "
                              "[material] particle_size)")
+    parser.add_argument("--series", type=Path, nargs="+", metavar="CASE",
+                        help="the same scene on other mesh levels (finished cases): the "
+                             "switch band's Richardson extrapolation and GCI across them "
+                             "(default: the case's own coarser levels in CASE/sequence)")
     parser.add_argument("--no-render", action="store_true",
                         help="leave out the pyvista rendering (plots and numbers only)")
 
@@ -77,6 +81,17 @@ def _flow_line(n: ReportNumbers, rate: float) -> str:
             + (f"{bev:.4g} kg/s" if bev is not None else "n/a"))
 
 
+def _gci(n: ReportNumbers) -> str:
+    """The switch band's GCI across its refinement series, for the headline."""
+    s = n.switch_band_series
+    if s is None:
+        return ""
+    if n.switch_band_gci is None:
+        return f"; {'/'.join(s.levels)}: {s.convergence}, no GCI"
+    return (f"; GCI {_pct(n.switch_band_gci)} across {'/'.join(s.levels)}, extrapolated "
+            f"{_kpa(n.switch_band_extrapolated_Pa)}")
+
+
 def headline(n: ReportNumbers) -> list[str]:
     """The report's headline numbers as lines of text."""
     ratio = n.ratio_to_janssen
@@ -88,7 +103,7 @@ def headline(n: ReportNumbers) -> list[str]:
         + f"; EN 1991-4 p_vf {_kpa(n.janssen_en1991_max_vertical_stress_Pa)}",
         f"wall normal stress at the transition {_kpa(n.transition_wall_normal_stress_Pa)}, "
         + (f"switch band mean {_kpa(n.switch_band_mean_normal_stress_Pa)} (the load to design "
-           "with), " if n.switch_band_mean_normal_stress_Pa is not None else "")
+           f"with{_gci(n)}), " if n.switch_band_mean_normal_stress_Pa is not None else "")
         + f"switch-stress peak {_kpa(n.switch_stress_peak_Pa)}, largest "
         f"{_kpa(n.max_wall_normal_stress_Pa)}",
     ]
@@ -113,7 +128,8 @@ def run(args: argparse.Namespace) -> int:
     )
     files = write_report(args.case, options, args.output, render=not args.no_render,
                          time=args.time, latest_finite=args.latest_finite,
-                         out_option="-o" if args.output is not None else "")
+                         out_option="-o" if args.output is not None else "",
+                         series=args.series)
     print(f"report: wrote {files.directory} (report.md, report.json, "
           f"{len(files.images)} pictures)")
     for line in headline(files.report.numbers):

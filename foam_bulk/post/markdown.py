@@ -207,20 +207,21 @@ def markdown(rep: Report, images: list[Path]) -> str:
 def write_report(case: Path | str, options: Options | None = None,
                  out_dir: Path | str | None = None, *, render: bool = True,
                  time: str | None = None, latest_finite: bool = False,
-                 out_option: str = "") -> ReportFiles:
+                 out_option: str = "", series: list[Path] | None = None) -> ReportFiles:
     """Read ``case`` (the write at ``time``, the latest finite one, else the latest) and
     write its report into ``out_dir`` (default ``CASE/report``).
 
     The report is written into a temporary directory that replaces ``out_dir`` once
     complete: a failure leaves the old report as it was, never a half-written one; the
     old directory's other files (an export) are kept. ``out_option`` names the option
-    that gave ``out_dir``, for the message if it is a file.
+    that gave ``out_dir``, for the message if it is a file. ``series``: the same scene
+    on other meshes for the switch band's GCI (default: CASE/sequence's levels).
     """
     check_options(options or Options())
     out = Path(out_dir) if out_dir is not None else Path(case).resolve() / "report"
     check_directory(out, out_option)
     data = read_case(case, time=time, latest_finite=latest_finite)
-    rep = build_report(data, options)
+    rep = build_report(data, options, series)
     with staged_directory(out, out_option) as tmp:
         images = plot_report(rep, tmp)
         if render:

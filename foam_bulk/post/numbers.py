@@ -39,6 +39,7 @@ __all__ = [
     "Profiles",
     "ReportNumbers",
     "SectionProfile",
+    "SwitchBandSeries",
     "WallProfile",
     "WriteChange",
 ]
@@ -73,6 +74,27 @@ class WriteChange(Record):
     stationary: bool = key("-", "every change within threshold over at least min_steps")
     threshold: float = key("-", "the largest change that counts as stationary")
     min_steps: int = key("-", "the fewest steps between the writes that can tell")
+
+
+@dataclass(frozen=True)
+class SwitchBandSeries(Record):
+    """The switch band across a refinement series: the case and the same scene on other
+    meshes (CASE/sequence, or report --series), coarse first, and Richardson on the three
+    finest that converged."""
+
+    levels: list[str] = key("", "each member's mesh level")
+    cells: list[int] = key("-", "each member's cells")
+    band_Pa: list[float] = key("Pa", "each member's switch band mean")
+    converged: list[bool] = key("-", "each member's residuals converged (only those count)")
+    cases: list[str] = key("", "each member's case directory")
+    convergence: str = key("", "monotonic, oscillatory, divergent, exact or too few levels")
+    order: float | None = key("-", "the apparent order p of the three finest")
+    extrapolated_Pa: float | None = key("Pa", "the Richardson-extrapolated band")
+    gci: float | None = key("-", "the finest level's grid convergence index (Fs = 1.25)")
+    uncertainty: float | None = key(
+        "-", "relative: the GCI, or for oscillatory convergence half the three levels' range "
+        "(Stern et al. 2001); null: divergent or too few levels")
+    note: str = key("", "what limits the estimate (an order far from 1-2, too few levels)")
 
 
 @dataclass(frozen=True)
@@ -264,6 +286,16 @@ class ReportNumbers(Record, Mapping[str, Any]):
     cells_per_length_scale: float | None = key(
         "-", "cells across the nonlocal length l at the wall: the switch peak converges with "
         "about 10 (null: no length l)", default=None)
+    switch_band_gci: float | None = key(
+        "-", "the switch band's discretisation uncertainty: the grid convergence index of "
+        "this mesh in its refinement series (Roache; null: no series of three converged "
+        "levels, or not monotonic)", listed=True, default=None)
+    switch_band_extrapolated_Pa: float | None = _pa(
+        "the switch band extrapolated to zero cell size from the series (Richardson)",
+        default=None)
+    switch_band_series: SwitchBandSeries | None = key(
+        "", "the refinement series: each level's band and Richardson", omit_none=True,
+        default=None)
     max_wall_normal_stress_Pa: float = _pa("largest wall normal stress anywhere")
     max_wall_normal_stress_height_m: float = _m("its height z")
     max_wall_shear_stress_Pa: float = _pa("largest wall shear stress anywhere")

@@ -65,6 +65,7 @@ from foam_bulk.post.references import (
     references,
     silo_geometry,
 )
+from foam_bulk.post.series import series_numbers
 from foam_bulk.post.verdict import change_label, verdict
 
 __all__ = [
@@ -304,8 +305,10 @@ def _run_numbers(data: CaseData) -> dict[str, Any]:
             "wall_time_s": run.get("wall_time_s")}
 
 
-def build_report(data: CaseData, options: Options | None = None) -> Report:
-    """All numbers and profiles of a read case."""
+def build_report(data: CaseData, options: Options | None = None,
+                 series: list[Path] | None = None) -> Report:
+    """All numbers and profiles of a read case; the switch band's Richardson across
+    ``series`` (the same scene on other meshes), else across CASE/sequence's levels."""
     options = options or Options()
     silo, rho_b, dp = silo_geometry(data), bulk_density(data), drucker_prager(data)
     z_t = silo.hopper_height if not silo.flat_bottom else 0.0
@@ -335,6 +338,8 @@ def build_report(data: CaseData, options: Options | None = None) -> Report:
         en1991=en, notes=notes)
     rep = Report(data, silo, rho_b, wall_faces, bottom_faces, bands, refs, numbers)
     rep.numbers = replace(numbers, profiles=profiles(rep))
+    across, more = series_numbers(data, series)
+    rep.numbers = replace(rep.numbers, **across, notes=[*rep.numbers.notes, *more])
     rep.numbers = replace(rep.numbers, verdict=verdict(rep.numbers, silo, data.solver()))
     return rep
 

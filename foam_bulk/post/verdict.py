@@ -167,9 +167,31 @@ def _wall(n: ReportNumbers, silo: SiloGeometry) -> str:
     text += _peak_trust(n, silo)
     if band is not None:
         text += (f". The switch load to design with is the mean over "
-                 f"{SWITCH_ZONE_DIAMETERS:g} D either side of the transition, {_kpa(band)}: "
-                 "it converges with the mesh")
+                 f"{SWITCH_ZONE_DIAMETERS:g} D either side of the transition, {_kpa(band)}"
+                 + _band_uncertainty(n))
     return text + "."
+
+
+def _band_uncertainty(n: ReportNumbers) -> str:
+    """The switch band's discretisation uncertainty, from the case's refinement series."""
+    s = n.switch_band_series
+    if s is None:
+        return (": it converges with the mesh (its uncertainty needs the scene on three mesh "
+                "levels: a mesh-sequenced fine case, or report --series)")
+    levels = "/".join(s.levels)
+    if n.switch_band_gci is not None and n.switch_band_extrapolated_Pa is not None:
+        order = "" if s.order is None else f", apparent order {s.order:.2g}"
+        return (f", with a discretisation uncertainty (GCI) of {100 * n.switch_band_gci:.2g} % "
+                f"across the {levels} meshes (extrapolated "
+                f"{_kpa(n.switch_band_extrapolated_Pa)}{order})")
+    change = ""
+    if len(s.band_Pa) >= 2 and s.band_Pa[-2]:
+        change = (f"; it changed by {100 * (s.band_Pa[-1] / s.band_Pa[-2] - 1):+.2g} % from "
+                  f"the {s.levels[-2]} mesh")
+    if s.convergence == "oscillatory" and s.uncertainty is not None:
+        return (f", within {100 * s.uncertainty:.2g} % (half the range of the {levels} "
+                f"meshes, which oscillate: no order, no extrapolation{change})")
+    return f" (across the {levels} meshes: {s.convergence}, no uncertainty estimate{change})"
 
 
 def _codes(n: ReportNumbers, silo: SiloGeometry) -> list[str]:
