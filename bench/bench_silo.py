@@ -38,11 +38,12 @@ import math
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from foam_bulk.case.scene import LEVELS, load_scene, sequence_scenes
+from foam_bulk.case.scene import LEVELS, default_value, load_scene, sequence_scenes
 from foam_bulk.case.writer import write_case
 from foam_bulk.errors import FoamBulkError, RunError, StudyError
 from foam_bulk.model.drucker_prager import tan_phi_beta_of_phi_i
@@ -262,6 +263,92 @@ def sensitivity(levels: list[str], max_time: float, extra: dict[str, object],
     return 0
 
 
+#: the scene key of the mesh's refinement towards a sharp shaft-hopper corner
+REFINEMENT = "mesh.transition_refinement"
+
+
+def _refinements(option: str | None, extra: dict[str, object],
+                 parser: argparse.ArgumentParser) -> list[int]:
+    """The refinements to run, ascending: --refinement, else a --set one, else 0 and the
+    default."""
+    if option is None:
+        if REFINEMENT in extra:
+            return [int(str(extra.pop(REFINEMENT)))]
+        return sorted({0, int(default_value(REFINEMENT))})
+    values: list[int] = []
+    for text in option.split(","):
+        try:
+            values.append(int(parse_set(f"{REFINEMENT}={text}")[1]))
+        except StudyError as exc:
+            parser.error(f"--refinement {option}: {str(exc).splitlines()[0]}")
+    extra.pop(REFINEMENT, None)
+    return sorted(set(values))
+
+
+@dataclass(frozen=True)
+class BandRow:
+    """One powder at one refinement: the finest level's cells and times, every level's
+    band and the Richardson of the three finest."""
+
+    label: str
+    refinement: int
+    cells: int | None
+    wall_s: float | None  # the finest level's run, its mesh sequence included
+    cpu_s: float | None  # the solver's ExecutionTime over the same runs
+    bands: dict[str, float]
+    richardson: str
+
+
+def solver_cpu_s(case: Path) -> float:
+    """The solver's ExecutionTime [s] of a case and of its mesh sequence's levels."""
+    total = 0.0
+    for log in [*sorted(case.glob("sequence/*/log.simpleFoam")), case / "log.simpleFoam"]:
+        times = [ln for ln in log.read_text(errors="replace").splitlines()
+                 if ln.startswith("ExecutionTime")] if log.is_file() else []
+        total += float(times[-1].split()[2]) if times else 0.0
+    return total
+
+
+def band_row(label: str, k: int, levels: list[str], cases: dict[str, Path]) -> BandRow:
+    """The switch band's row of the summary: each level's band, Richardson of the three."""
+    runs = {lv: shaft_agreement(cases[lv]) for lv in levels if lv in cases}
+    bands = {lv: a.switch_stress_band_Pa for lv, a in runs.items()}
+    finest = levels[-1]
+    if finest not in cases:
+        return BandRow(label, k, None, None, None, bands, "finest level failed")
+    run = json.loads((cases[finest] / "run.json").read_text())
+    ok = [lv for lv, a in runs.items() if a.converged or a.stationary]
+    text = "needs three converged levels"
+    if len(ok) >= 3:
+        trio = ok[-3:]
+        g = grid_convergence([bands[lv] for lv in trio], [runs[lv].cells for lv in trio])
+        text = (g.convergence if g.gci_fine is None or g.order is None or g.extrapolated is None
+                else f"GCI {g.gci_fine:.2%} (p {g.order:.2f}, {g.extrapolated:.0f} Pa)")
+        if g.convergence == "oscillatory":
+            spread = (max(bands[lv] for lv in trio) - min(bands[lv] for lv in trio))
+            text += f" (range {spread / bands[trio[-1]]:.2%})"
+    return BandRow(label, k, runs[finest].cells, run.get("wall_time_s"),
+                   solver_cpu_s(cases[finest]), bands, text)
+
+
+def print_band_table(rows: list[BandRow], levels: list[str]) -> None:
+    """The switch band of every powder and refinement, as a Markdown table."""
+    if not rows:
+        return
+    print("\nswitch band (the mean wall normal stress within D/4 of the transition), the finest"
+          f" level {levels[-1]} with its mesh sequence:")
+    print(f"| powder | {REFINEMENT} | cells | wall s | solver cpu s | band Pa "
+          f"{'/'.join(levels)} | band: Richardson |")
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        cells = "-" if r.cells is None else str(r.cells)
+        wall = "-" if r.wall_s is None else f"{r.wall_s:.1f}"
+        cpu = "-" if r.cpu_s is None else f"{r.cpu_s:.1f}"
+        bands = " / ".join(f"{r.bands[lv]:.0f}" if lv in r.bands else "-" for lv in levels)
+        print(f"| {r.label} | {r.refinement} | {cells} | {wall} | {cpu} | {bands} | "
+              f"{r.richardson} |", flush=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--levels", default="coarse,medium,fine")
@@ -277,6 +364,10 @@ def main(argv: list[str] | None = None) -> int:
                         help="write the cases into DIR and keep them (default: a temporary one)")
     parser.add_argument("--only", default="", metavar="TEXT",
                         help="only the powders whose label contains TEXT, e.g. 'phi_i 30 fr'")
+    parser.add_argument(
+        "--refinement", default=None, metavar="K,K",
+        help="[mesh] transition_refinement values, each a run of every powder on every "
+        f"level (default: 0 and the default {default_value(REFINEMENT)}, side by side)")
     parser.add_argument(
         "--set",
         action="append",
@@ -297,19 +388,22 @@ def main(argv: list[str] | None = None) -> int:
     if args.sensitivity:
         return sensitivity(args.levels.split(","), args.max_time, extra, args.keep)
     levels = args.levels.split(",")
+    refinements = _refinements(args.refinement, extra, parser)
     print("bench-silo: paper silo (D 1 m, H 7 m, hopper 20 deg, outlet 0.3 m), feeder outlet")
     print(HEADER)
+    summary: list[BandRow] = []
     with tempfile.TemporaryDirectory(prefix="bench-silo-") as tmp:
         root = Path(tmp) if args.keep is None else args.keep
         root.mkdir(parents=True, exist_ok=True)
         series = powder_series(root)
-        for label, over in series:
-            if args.only not in label:
-                continue
+        for (label, over), k in itertools.product(series, refinements):
+            if args.only not in label or ("rounded" in label and k != refinements[-1]):
+                continue  # the refinement is a sharp corner's: a rounded one runs once
+            name = label if len(refinements) == 1 else f"{label} k={k}"
             cases: dict[str, Path] = {}
             for level in levels:
-                line, case = one(root, f"{label} {level}",
-                                 {**over, **extra, "mesh.level": level}, args.max_time)
+                line, case = one(root, f"{name} {level}", {
+                    **over, **extra, REFINEMENT: k, "mesh.level": level}, args.max_time)
                 print(line, flush=True)
                 if case is not None:
                     cases[level] = case
@@ -317,10 +411,12 @@ def main(argv: list[str] | None = None) -> int:
             extrapolated = richardson_line(cases)
             if extrapolated is not None:
                 print(extrapolated, flush=True)
+            summary.append(band_row(label, k, levels, cases))
             if args.plots is not None and cases:
-                png = args.plots / f"{label.replace(' ', '-').replace('=', '')}.png"
-                plot_levels(cases, png, f"paper silo, {label}: every mesh level")
+                png = args.plots / f"{name.replace(' ', '-').replace('=', '')}.png"
+                plot_levels(cases, png, f"paper silo, {name}: every mesh level")
                 print(f"    picture: {png}", flush=True)
+        print_band_table(summary, levels)
         over = {
             "material.file": str(material_variant(root, 30.0, False)[0]),
             "outlet.type": "free",
