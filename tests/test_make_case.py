@@ -455,8 +455,8 @@ def test_set_overrides_any_key_and_is_recorded(
         (["--set", "mesh.level=medium", "--mesh", "fine"],
          ["--mesh and --set mesh.level: both set mesh.level; expected one of them"]),
         (["--set", "solver.processors=999"],
-         ["command line --set: solver.processors = 999: the mesh's 480 cells make 0.48 per "
-          "processor: expected at most 9 processors (50 cells or more each)",
+         ["command line --set: solver.processors = 999: the mesh's 520 cells make 0.521 per "
+          "processor: expected at most 10 processors (50 cells or more each)",
           "  fewer processors, or a finer [mesh] level"]),
     ]:
         assert main(["make-case", str(PAPER), "-o", str(tmp_path / "bad"), *args]) == 2, args

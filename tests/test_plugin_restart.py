@@ -4,7 +4,7 @@ What a continued run needs of the plug-in beyond U, p and phi: nu as the last it
 left it (under-relaxed, not eq 2 afresh), and the adaptive relaxation's state (each
 cell's factor nuRelaxFactor and last update nuRelaxUpdate, and uniform/nuRelaxation:
 whether it has started, the stall detection's lowest update and the count since). The
-coarse paper silo (480 cells) on its friction wall runs N + M iterations in one go and,
+coarse paper silo (520 cells) on its friction wall runs N + M iterations in one go and,
 in a copy, N iterations, a stop, and M more with ``foam-bulk run --continue``.
 """
 

@@ -1,6 +1,6 @@
 """foam-bulk report and export on small finished cases, made and run here.
 
-Two cases, each made once per session: the paper's silo at the coarse level (480 cells,
+Two cases, each made once per session: the paper's silo at the coarse level (520 cells,
 a bounded run: converged or not, the report must work), and a flat-bottomed slot silo
 stopped after 30 iterations (not converged, plane flux, a bottom wall).
 """
@@ -113,7 +113,7 @@ def test_report_json_keys_and_units(paper_case: Path, paper_report: dict[str, An
     assert rep["converged"] is run["converged"] and rep["wall_time_s"] == run["wall_time_s"]
     if rep["converged"]:  # the stationarity check is for runs that did not converge
         assert rep["change_since_previous_write"] is None
-    assert rep["cells"] == scene["geometry"]["cells"] == 480
+    assert rep["cells"] == scene["geometry"]["cells"] == 520
     for key in rep:  # every stress in Pa, every length in m, each listed in units
         if key.endswith("_Pa"):
             assert rep["units"][key] == "Pa"
@@ -396,11 +396,11 @@ def test_export_formats_and_the_wall(paper_case: Path, paper_report: dict[str, A
     vtu = paper_case / "report" / f"paper-{paper_report['time']:g}.vtu"
     assert b'<VTKFile type="UnstructuredGrid"' in vtu.read_bytes()[:400]
     mesh = read_export(vtu)
-    assert sum(len(c.data) for c in mesh.cells) == 480
+    assert sum(len(c.data) for c in mesh.cells) == 520
     assert {c.type for c in mesh.cells} == {"hexahedron", "wedge"}
     p = np.concatenate(mesh.cell_data["p"])
     np.testing.assert_allclose(np.concatenate(mesh.cell_data["p_Pa"]), rho * p, rtol=1e-6)
-    assert np.concatenate(mesh.cell_data["U"]).shape == (480, 3)
+    assert np.concatenate(mesh.cell_data["U"]).shape == (520, 3)
     # the format follows the suffix: legacy VTK, XDMF with its HDF5
     legacy = export_case(paper_case, None, tmp_path / "silo.vtk")
     assert legacy.path.read_bytes().startswith(b"# vtk DataFile Version")
@@ -427,7 +427,7 @@ def test_export_revolves_the_wedge(paper_case: Path, tmp_path: Path) -> None:
 
     wedge = export_case(paper_case, None, tmp_path / "wedge.vtu")
     full = export_case(paper_case, None, tmp_path / "full.vtu", revolve_sectors=72)
-    assert (full.cells, full.wall_faces, full.sectors) == (480 * 72, 60 * 72, 72)
+    assert (full.cells, full.wall_faces, full.sectors) == (520 * 72, 65 * 72, 72)
     one, whole = pv.read(wedge.path), pv.read(full.path)
     assert whole.volume == pytest.approx(72 * one.volume, rel=1e-6)  # 5 deg wedge, 72 x 5
     assert pv.read(full.wall).area == pytest.approx(72 * pv.read(wedge.wall).area, rel=1e-6)
@@ -522,7 +522,7 @@ def test_nan_in_a_field_is_counted_and_left_out(paper_case: Path, paper_report: 
     assert "3 NaN/Inf cell or face values left out" in out.out and "Traceback" not in out.err
     rep = json.loads((case / "report" / "report.json").read_text())
     assert rep["non_finite_values"] == {"p": 3}
-    assert any("NaN or Inf at" in note and "p in 3 of 480 cells" in note for note in rep["notes"])
+    assert any("NaN or Inf at" in note and "p in 3 of 520 cells" in note for note in rep["notes"])
     assert "But this write holds NaN or Inf (p 3 cells or faces)" in rep["verdict"][0]
     sec = rep["profiles"]["section"]
     for z in centres[poisoned, 2]:  # the poisoned cells' layers have no average

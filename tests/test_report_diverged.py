@@ -78,7 +78,7 @@ def test_a_diverged_run_is_reported_as_such(diverged: Path,
     assert "--latest-finite" in rep["verdict"][0]
     last = _writes(diverged)[-1]
     assert rep["time"] == float(last) and not _in_range(diverged, last)
-    assert rep["non_finite_values"]["p"] == 480  # every cell beyond the 32-bit range
+    assert rep["non_finite_values"]["p"] == 520  # every cell beyond the 32-bit range
     assert any("NaN or Inf at" in note for note in rep["notes"])
     for key in ("max_shaft_vertical_stress_Pa", "switch_stress_peak_Pa"):
         assert rep[key] is None, key  # no finite number: null, not a made-up one

@@ -106,9 +106,11 @@ def test_a_mapping_of_the_json_keys_for_readers_by_name(report: dict[str, Any]) 
 
 
 def test_a_report_of_an_earlier_foam_bulk_reads(report: dict[str, Any]) -> None:
-    """report.json before the keys of the write, divergence, NaN, mesh and outlet."""
+    """report.json before the keys of the write, divergence, NaN, mesh, outlet and the
+    switch band's series."""
     for name in ("last_written_time", "diverged_at_iteration", "non_finite_values",
-                 "cells_per_length_scale", "outlet"):
+                 "cells_per_length_scale", "outlet", "switch_band_gci",
+                 "switch_band_extrapolated_Pa"):
         del report[name]
     n = ReportNumbers.from_json(report)
     assert n.is_last_write and n.diverged_at_iteration is None and n.non_finite_values == {}

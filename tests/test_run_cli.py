@@ -26,10 +26,10 @@ def _error(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
 @pytest.mark.parametrize(
     ("option", "expected"),
     [
-        (["--np", "999"], "--np 999: 480 cells make 0.48 cells per process, expected >= 50 "
-                          "(at most 9 processes for this mesh); 999 processes are also more "
+        (["--np", "999"], "--np 999: 520 cells make 0.521 cells per process, expected >= 50 "
+                          "(at most 10 processes for this mesh); 999 processes are also more "
                           f"than the {os.cpu_count()} CPUs of this machine"),
-        (["--np", "10"], "--np 10: 480 cells make 48 cells per process, expected >= 50"),
+        (["--np", "11"], "--np 11: 520 cells make 47.3 cells per process, expected >= 50"),
         (["--np", "0"], "--np 0: expected >= 1"),
         (["--tolerance", "1.5"], "--tolerance 1.5: expected in (0, 1)"),
         (["--tolerance", "0"], "--tolerance 0: expected in (0, 1)"),

@@ -36,7 +36,9 @@ def test_paper_silo_geometry_and_counts() -> None:
     assert s.silo.hopper_height == pytest.approx(0.9616, abs=1e-4)
     assert s.silo.shaft_height + s.silo.hopper_height == pytest.approx(7.0)
     assert s.mesh.cells_radial == 8
-    assert s.mesh.total == 8 * (s.mesh.cells_shaft + s.mesh.cells_lower)
+    # the shaft, the hopper and the two graded zones either side of the sharp corner
+    assert s.mesh.total == 8 * (s.mesh.cells_shaft + s.mesh.cells_lower + 2 * s.mesh.cells_zone)
+    assert s.mesh.cells_zone > 0
     assert 300 <= s.mesh.total <= 800
     assert s.records["mesh.cells_radial"].source == "level 'coarse'"
     assert s.records["silo.diameter"].source == "scene.toml"
@@ -308,8 +310,9 @@ def test_rounded_transition_in_a_scene(tmp_path: Path) -> None:
     assert s.silo.transition_radius == 1.0
     # about the shaft's cell height along the arc (R alpha = 0.35 m; coarse cells 0.125 m)
     assert s.mesh.cells_transition == 3
-    sharp = load_scene(PAPER)
-    assert sharp.mesh.cells_transition == 0
+    # against the sharp corner without its graded zones (a rounding has none)
+    sharp = load_scene(PAPER, {"mesh.transition_refinement": (0, "test")})
+    assert sharp.mesh.cells_transition == 0 and s.mesh.cells_zone == 0
     assert abs(s.mesh.total - sharp.mesh.total) <= 2 * s.mesh.cells_radial
     with pytest.raises(SceneError, match=r"transition_radius = 20.0 m: the rounding meets"):
         load_scene(PAPER, {"silo.transition_radius": (20.0, "test")})
@@ -367,8 +370,8 @@ def test_friction_keys_with_a_no_slip_wall_are_noted(tmp_path: Path) -> None:
         ("", ("", ""), {"model.eta": (math.nan, "command line --set")}, [
             "command line --set: model.eta = nan: expected a finite number in Pa s"]),
         ("", ("", ""), {"solver.processors": (999, "command line --np")}, [
-            "command line --np: solver.processors = 999: the mesh's 480 cells make 0.48 per "
-            "processor: expected at most 9 processors (50 cells or more each)",
+            "command line --np: solver.processors = 999: the mesh's 520 cells make 0.521 per "
+            "processor: expected at most 10 processors (50 cells or more each)",
             "fewer processors, or a finer [mesh] level"]),
     ],
     ids=["hopper-89.9", "one-hopper-cell", "outlet-1mm", "outlet-5-particles", "height-inf",

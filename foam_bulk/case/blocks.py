@@ -232,7 +232,7 @@ def _hopper_section(g: SiloGeometry, c: MeshCounts) -> list[Quad]:
     r_low = r_wall - g.transition_tangent * math.sin(alpha)
     zh = c.zone_height if c.cells_zone > 0 else 0.0
     z_h = z_low - zh
-    r_h = r_wall - zh * math.tan(alpha)
+    r_h = r_low - zh * math.tan(alpha)  # the hopper wall zh below the corner (or rounding)
     quads = [
         Quad(
             "hopper",

@@ -15,7 +15,8 @@ from foam_bulk.case.schema import LEVELS
 from foam_bulk.case.settings import OutletSettings, feeder_outlet_velocity
 from foam_bulk.model import janssen
 
-__all__ = ["ASPECT", "COURANT", "MIN_STEPS", "mesh_counts", "smallest_cell", "time_step"]
+__all__ = ["ASPECT", "COURANT", "MIN_STEPS", "corner_zones", "mesh_counts", "smallest_cell",
+           "time_step"]
 
 #: cell height over mean cell width in the shaft
 ASPECT = 2.0
@@ -53,10 +54,7 @@ def mesh_counts(
     low_h, shaft_start = (
         silo.transition_zone if not silo.flat_bottom else (flat_bottom_zone(silo),) * 2
     )
-    zone, zone_h, ratio = 0, 0.0, float(2**transition_refinement)
-    if transition_refinement > 0 and silo.transition_tangent == 0 and not silo.flat_bottom:
-        zone_h = min(ZONE_DIAMETERS * silo.diameter, low_h / 2, (silo.height - low_h) / 2)
-        zone = geometric_cells(zone_h, 2, ratio, dz)
+    zone, zone_h, ratio = corner_zones(silo, transition_refinement, dz)
     shaft = cells_shaft
     if shaft is None:
         shaft = max(2, math.ceil((silo.height - shaft_start - zone_h) / dz - 1e-9))
@@ -82,9 +80,21 @@ def mesh_counts(
         cells_transition=transition,
         cells_zone=zone,
         zone_height=zone_h,
-        zone_ratio=ratio if zone else 1.0,
+        zone_ratio=ratio,
     )
     return counts, derived
+
+
+def corner_zones(silo: SiloGeometry, refinement: int, dz: float) -> tuple[int, float, float]:
+    """The graded zones either side of a sharp shaft-hopper corner: cells in each, their
+    height [m] and the far cell over the corner's (2^refinement); (0, 0, 1) without a sharp
+    corner or refinement. The far cells are no taller than ``dz``, the shaft's."""
+    if refinement <= 0 or silo.transition_tangent > 0 or silo.flat_bottom:
+        return 0, 0.0, 1.0
+    low_h = silo.hopper_height
+    ratio = float(2**refinement)
+    zone_h = min(ZONE_DIAMETERS * silo.diameter, low_h / 2, (silo.height - low_h) / 2)
+    return geometric_cells(zone_h, 2, ratio, dz), zone_h, ratio
 
 
 #: Courant number of the derived pimpleFoam time step at the outlet's mean velocity

@@ -161,7 +161,7 @@ SPEC: dict[str, dict[str, Key]] = {
             doc="the hopper's top cell over its bottom cell (above 1: finer at the outlet)",
         ),
         "transition_refinement": Key(
-            "int", "-", 0, check=_range(0, 6), expect="an integer in [0, 6]",
+            "int", "-", 3, check=_range(0, 6), expect="an integer in [0, 6]",
             doc="refines the mesh towards a sharp shaft-hopper corner: along the wall the "
             "cells at the corner are 2^k times shorter than the shaft's, growing "
             "geometrically to them over D/4 either side (the switch band), along the axis "
