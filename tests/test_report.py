@@ -149,9 +149,10 @@ def test_report_json_keys_and_units(paper_case: Path, paper_report: dict[str, An
     at_depth = (rho * 9.81 * a_u - wall_law["wall_cohesion_Pa"]) / slope * (
         1 - np.exp(-slope * depth / a_u))
     assert rep["ratio_to_janssen_above_switch"] == pytest.approx(top / at_depth, rel=1e-9)
-    assert np.all(np.diff(sec["height_m"]) > 0) and len(sec["height_m"]) == 60
+    # a layer per row of cells: 8 in the hopper, 2 x 5 in the graded zones, 47 in the shaft
+    assert np.all(np.diff(sec["height_m"]) > 0) and len(sec["height_m"]) == 65
     wall = rep["profiles"]["wall"]
-    assert len(wall["height_m"]) == 60 and set(wall["part"]) == {"shaft", "hopper"}
+    assert len(wall["height_m"]) == 65 and set(wall["part"]) == {"shaft", "hopper"}
     assert {"normal_stress_Pa", "shear_stress_Pa", "janssen_model_consistent_normal_Pa",
             "en1991_p_hf_Pa", "en1991_p_he_Pa", "en1991_p_wf_Pa", "en1991_p_we_Pa"} <= set(wall)
     assert rep["switch_stress_peak_Pa"] <= rep["max_wall_normal_stress_Pa"]
@@ -412,7 +413,7 @@ def test_export_formats_and_the_wall(paper_case: Path, paper_report: dict[str, A
                                np.concatenate(mesh.cell_data["sigma_zz_Pa"]))
     # the wall patch: its faces with the report's sigma_n and tau_w [Pa]
     wall = read_export(legacy.wall)
-    assert legacy.wall.name == "silo-wall.vtk" and legacy.wall_faces == 60
+    assert legacy.wall.name == "silo-wall.vtk" and legacy.wall_faces == 65
     assert set(legacy.wall_fields) == {"p", "wallShearStress", "sigma_n_Pa", "tau_w_Pa"}
     profile = paper_report["profiles"]["wall"]
     np.testing.assert_allclose(np.sort(np.concatenate(wall.cell_data["sigma_n_Pa"])),

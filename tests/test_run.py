@@ -290,9 +290,15 @@ def test_bad_mesh_fails_clearly(tmp_path: Path) -> None:
     bm = FoamFile(case / "system/blockMeshDict")
     vertices: list[list[float]] = [[float(x) for x in v] for v in bm["vertices"]]  # type: ignore[union-attr]
     good = [list(v) for v in vertices]
-    # lift the wall's end of the shaft-hopper transition (vertices 3, 4) to z = 6.9 m:
-    # a valid but hopelessly skewed mesh
-    vertices[3][2] = vertices[4][2] = 6.9
+    # the wall's vertices (front and back) by height: the top of the graded zone above the
+    # shaft-hopper corner is the last level below the silo's top
+    levels = sorted({v[2] for v in vertices if v[0] > 0.45})
+    zone_top = [i for i, v in enumerate(vertices) if v[0] > 0.45 and v[2] == levels[-2]]
+    top = [i for i, v in enumerate(vertices) if v[0] > 0.45 and v[2] == levels[-1]]
+    assert len(zone_top) == len(top) == 2
+    # lift the zone's top at the wall to z = 6.9 m: a valid but hopelessly skewed mesh
+    for i in zone_top:
+        vertices[i][2] = 6.9
     bm["vertices"] = vertices
     with pytest.raises(RunError) as err:
         run_case(case)
@@ -301,7 +307,8 @@ def test_bad_mesh_fails_clearly(tmp_path: Path) -> None:
     assert any(ln.lstrip().startswith("***") for ln in lines)
     assert lines[-1].startswith("the blocks: debug/blocks.txt")
     # turned inside out, the block is refused by blockMesh itself
-    good[6][2] = good[7][2] = 0.5
+    for i in top:
+        good[i][2] = 0.5
     bm["vertices"] = good
     with pytest.raises(RunError, match=r"^blockMesh: FOAM FATAL ERROR") as err:
         run_case(case, clean=True)

@@ -65,9 +65,7 @@ class Quad:
     top-inner. ``cells`` is (radial, vertical); ``grading`` the blockMesh expansion ratio
     (last cell over first cell) along each of them. ``patches`` names the patch of each
     side that is on the boundary. ``outer_arc`` is a point of the outer side when that side
-    is a circular arc (the rounded transition), else None. ``inner_grading``, if given, is
-    the vertical ratio of the inner side (the axis), ``grading[1]`` then the outer side's
-    (the wall): blockMesh's edgeGrading, the cells between them interpolated.
+    is a circular arc (the rounded transition), else None.
     """
 
     name: str
@@ -76,29 +74,16 @@ class Quad:
     grading: tuple[float, float]
     patches: dict[Side, str] = field(default_factory=dict)
     outer_arc: Point2 | None = None
-    inner_grading: float | None = None
 
 
 @dataclass(frozen=True)
 class Hex:
-    """One blockMesh block: 8 vertex indices, cells (n1, n2, n3), simpleGrading (or, with
-    ``inner_grading``, edgeGrading: the x3 edges on the x1 = 0 side get that ratio)."""
+    """One blockMesh block: 8 vertex indices, cells (n1, n2, n3), simpleGrading."""
 
     name: str
     vertices: tuple[int, int, int, int, int, int, int, int]
     cells: tuple[int, int, int]
     grading: tuple[float, float, float]
-    inner_grading: float | None = None
-
-    def grading_entry(self) -> list[Any]:
-        """The block's grading keyword and ratios for blockMeshDict."""
-        if self.inner_grading is None:
-            return ["simpleGrading", list(self.grading)]
-        g1, g2, g3 = self.grading
-        gi = self.inner_grading
-        # edgeGrading: x1 edges 0-1 3-2 7-6 4-5, x2 edges 0-3 1-2 5-6 4-7, x3 edges 0-4 1-5
-        # 2-6 3-7 (vertices 0 and 3 on the inner side)
-        return ["edgeGrading", [g1] * 4 + [g2] * 4 + [gi, g3, g3, gi]]
 
 
 # Faces of a hex in OpenFOAM's local numbering (outward normals), by side.
@@ -139,7 +124,7 @@ class BlockMesh:
         """The blockMeshDict entries (scale, vertices, blocks, edges, boundary, ...)."""
         blocks: list[Any] = []
         for h in self.blocks:
-            blocks += ["hex", list(h.vertices), list(h.cells), *h.grading_entry()]
+            blocks += ["hex", list(h.vertices), list(h.cells), "simpleGrading", list(h.grading)]
         boundary = [
             (name, {"type": self.patch_type(name), "faces": [list(f) for f in faces]})
             for name, faces in self.patches.items()
@@ -243,19 +228,17 @@ def _hopper_section(g: SiloGeometry, c: MeshCounts) -> list[Quad]:
         )
     ]
     if zh > 0:
-        # the zones either side of the sharp corner, graded along the wall (finest at the
-        # corner) and uniform along the axis: the flow there needs no fine cells, and the
-        # cells far from the wall stay near the shaft's aspect ratio (bench-silo: phi_i 40
-        # converged in 1723 iterations, against 2106 with the axis graded as the wall)
+        # the zones either side of the sharp corner, finest at the corner; whole rows of
+        # cells, so that the cells stay in layers (the report's section averages)
         quads.append(Quad(
             "hopper-zone", ((0.0, z_h), (r_h, z_h), (r_wall, z_low), (0.0, z_low)),
             (c.cells_radial, c.cells_zone), (radial_ratio, 1.0 / c.zone_ratio),
-            {"inner": "axis", "outer": "wall"}, inner_grading=1.0))
+            {"inner": "axis", "outer": "wall"}))
         quads.append(Quad(
             "shaft-zone", ((0.0, z_high), (r_wall, z_high), (r_wall, z_high + zh),
                            (0.0, z_high + zh)),
             (c.cells_radial, c.cells_zone), (radial_ratio, c.zone_ratio),
-            {"inner": "axis", "outer": "wall"}, inner_grading=1.0))
+            {"inner": "axis", "outer": "wall"}))
         z_high += zh
     if g.transition_tangent > 0:
         quads.append(
@@ -367,8 +350,7 @@ def extrude(quads: list[Quad], shape: Shape, counts: MeshCounts) -> BlockMesh:
         # local x1 radial (inner -> outer), x2 out of plane (front -> back), x3 up
         hv = (f0, f1, b1, b0, f3, f2, b2, b3)
         blocks.append(
-            Hex(q.name, hv, (q.cells[0], 1, q.cells[1]), (q.grading[0], 1.0, q.grading[1]),
-                q.inner_grading)
+            Hex(q.name, hv, (q.cells[0], 1, q.cells[1]), (q.grading[0], 1.0, q.grading[1]))
         )
         sides: dict[str, str] = {"front": "front", "back": "back"}
         sides.update({str(k): v for k, v in q.patches.items()})

@@ -144,8 +144,7 @@ def smallest_cell(silo: SiloGeometry, mesh: MeshCounts) -> float:
         edges = (
             (math.dist(c[0], c[1]), q.cells[0], q.grading[0]),
             (math.dist(c[3], c[2]), q.cells[0], q.grading[0]),
-            (math.dist(c[0], c[3]), q.cells[1],
-             q.grading[1] if q.inner_grading is None else q.inner_grading),
+            (math.dist(c[0], c[3]), q.cells[1], q.grading[1]),
             (math.dist(c[1], c[2]), q.cells[1], q.grading[1]),
         )
         for length, n, ratio in edges:

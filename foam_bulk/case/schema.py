@@ -162,11 +162,10 @@ SPEC: dict[str, dict[str, Key]] = {
         ),
         "transition_refinement": Key(
             "int", "-", 3, check=_range(0, 6), expect="an integer in [0, 6]",
-            doc="refines the mesh towards a sharp shaft-hopper corner: along the wall the "
-            "cells at the corner are 2^k times shorter than the shaft's, growing "
-            "geometrically to them over D/4 either side (the switch band), along the axis "
-            "they stay uniform; 0: none; not applied to a rounded transition or a flat "
-            "bottom (docs/numerics/2026-12-17-switch-zone.md)",
+            doc="refines the mesh towards a sharp shaft-hopper corner: the rows of cells at "
+            "the corner are 2^k times shorter than the shaft's, growing geometrically to "
+            "them over D/4 either side (the switch band); 0: none; not applied to a rounded "
+            "transition or a flat bottom (docs/numerics/2026-12-17-switch-zone.md)",
         ),
         "wedge_angle_deg": Key(
             "float", "deg", 5.0, check=_range(0, 10, low_open=True), expect="in (0, 10]",
