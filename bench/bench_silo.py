@@ -16,6 +16,11 @@ time; after each powder, the wall profiles' change from one mesh level to the ne
 extrapolation of the largest stress and the switch band (foam_bulk.study.richardson). One
 coarse case with a free outlet (p = 0) shows the creeping state. ``--keep DIR`` keeps
 the cases.
+Each powder runs at [mesh] transition_refinement 0 (the ungraded mesh) and at the default
+(the mesh graded towards the sharp corner; the rounded transition runs once); the last
+table prints, per powder and refinement, the fine level's cells and wall time (its mesh
+sequence included) and the switch band on every level with its GCI
+(docs/numerics/2026-12-17-switch-zone.md); ``--refinement 0,2,3`` chooses the refinements.
 ``--sensitivity`` instead runs the paper scene at nuMax and gammaDotMin about the
 defaults and at 10 and 100 times the default eta, and prints each answer's change from
 the defaults' on the same mesh (the largest shaft stress and the wall profiles).
