@@ -242,6 +242,16 @@ def _stagnant(ax: Axes, rep: Report, sec: Section) -> None:
         k += 1
 
 
+def _stagnant_note(rep: Report, sec: Section) -> str:
+    """What the speed panel marks: the stagnant cells, the wall at rest."""
+    parts = []
+    if (np.isfinite(sec.speed_ratio) & (sec.speed_ratio <= SLIDE_FRACTION)).any():
+        parts.append("hatched: stagnant")
+    if rep.flow is not None and rep.flow.stagnant.any():
+        parts.append("cyan: wall at rest")
+    return "".join(f"\n({part})" for part in parts)
+
+
 def _speed_panel(fig: Figure, ax: Axes, rep: Report, sec: Section) -> None:
     top, peak, unit = _speed_scale(rep, sec)
     scale = 1e3 if unit == "mm/s" else 1.0
@@ -251,9 +261,8 @@ def _speed_panel(fig: Figure, ax: Axes, rep: Report, sec: Section) -> None:
     _stagnant(ax, rep, sec)
     _frame(ax, rep)
     over = peak > top * (1 + 1e-9)
-    still = rep.flow is not None and rep.flow.pattern == "funnel"
-    ax.set_title("speed, streamlines" + ("\n(hatched: stagnant, cyan: the wall at rest)"
-                                         if still else "") + _grey_note(grey), fontsize=12)
+    ax.set_title("speed, streamlines" + _stagnant_note(rep, sec) + _grey_note(grey),
+                 fontsize=12)
     _colour_bar(fig, ax, "magma", norm, f"speed |U| [{unit}]", extend="max" if over else "neither")
 
 
