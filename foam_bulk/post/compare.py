@@ -24,6 +24,7 @@ from foam_bulk.errors import ReportError
 from foam_bulk.model.en1991 import DISCHARGE_CH
 from foam_bulk.post.filling import build_filling_report
 from foam_bulk.post.filling_read import load_case_of, read_filling
+from foam_bulk.post.loads import switch_zone_top
 from foam_bulk.post.numbers import LoadCaseComparison, ReportNumbers
 from foam_bulk.post.plots import _depth_axis, _finite, _transition
 from foam_bulk.post.reader import read_case
@@ -57,7 +58,9 @@ def _shaft(rep: Report) -> tuple[Array, Array]:
 
 def ratio_numbers(reported: Report, filling: Report, discharge: Report) -> LoadCaseComparison:
     """Discharge over filling of the shaft's wall normal stress, at the reported case's
-    shaft faces (the largest of the profile from the transition to D below the top)."""
+    shaft faces (the largest of the profile from the switch zone's top, D/4 above the
+    transition, where the corner's singular faces end, to D below the top, where both
+    stresses vanish)."""
     z, _sn = _shaft(reported)
     zf, snf = _shaft(filling)
     zd, snd = _shaft(discharge)
@@ -68,7 +71,7 @@ def ratio_numbers(reported: Report, filling: Report, discharge: Report) -> LoadC
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(f > 0, d / f, np.nan)
     silo = reported.silo
-    band = (z <= silo.height - silo.diameter) & np.isfinite(ratio)
+    band = (z >= switch_zone_top(silo)) & (z <= silo.height - silo.diameter) & np.isfinite(ratio)
     return LoadCaseComparison(
         filling_case=str(filling.data.case), discharge_case=str(discharge.data.case),
         of_largest=float(snd.max() / snf.max()) if snf.max() > 0 else math.nan,
@@ -123,9 +126,12 @@ def compare_lines(n: ReportNumbers) -> list[str]:
     return ["## Filling and discharge", "",
             f"Filling {c.filling_case}, discharge {c.discharge_case}: the shaft's largest wall "
             f"normal stress of the discharge is {c.of_largest:.3f} times the filling's; "
-            f"height by height the ratio reaches {c.largest:.3f} (transition to one diameter "
-            f"below the top); EN 1991-4's discharge factor C_h is {c.C_h:g} "
-            "(compare_wall_stress.png, profile in report.json).", ""]
+            f"height by height the ratio reaches {c.largest:.3f} (from D/4 above the transition "
+            f"to one diameter below the top); EN 1991-4's discharge factor C_h is {c.C_h:g} "
+            "(compare_wall_stress.png, profile in report.json). Deep in a tall shaft both "
+            "approach Janssen's limit rho_b g A/(U mu) whatever K, so the largest values are "
+            "alike; higher up the discharge's K = 1 against the filling's K = lambda makes its "
+            "wall stress larger.", ""]
 
 
 def _lam(rep: Report) -> float:

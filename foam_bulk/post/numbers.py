@@ -164,10 +164,11 @@ class WallProfile(Record):
     en1991_p_we_Pa: Array | None = key("Pa", "EN 1991-4 discharge p_we", omit_none=True)
     en1991_p_nf_Pa: Array | None = key(
         "Pa", "EN 1991-4 6.3.2 filling p_nf on the hopper wall, from EN's characteristic p_vf "
-        "at the transition (null in the shaft)", omit_none=True)
+        "at the transition (null in the shaft)", omit_none=True, default=None)
     en1991_p_nf_model_consistent_Pa: Array | None = key(
         "Pa", "the same from the simulation's own vertical stress at the transition (a "
-        "filling report: K = lambda, the wall's mu; null in the shaft)", omit_none=True)
+        "filling report: K = lambda, the wall's mu; null in the shaft)", omit_none=True,
+        default=None)
 
 
 @dataclass(frozen=True)
@@ -194,8 +195,8 @@ class LoadCaseComparison(Record):
     of_largest: float = key(
         "-", "the discharge's largest shaft wall normal stress over the filling's")
     largest: float = key(
-        "-", "the largest of the ratio profile, from the transition to one diameter below "
-        "the top (nearer the top both stresses vanish)")
+        "-", "the largest of the ratio profile, from D/4 above the transition (the corner's "
+        "faces are singular) to one diameter below the top (where both stresses vanish)")
     C_h: float = key("-", "EN 1991-4's discharge factor of a slender silo (5.2.2.1)")
     height_m: Array = key("m", "the shaft's wall faces of the reported case, z")
     filling_normal_stress_Pa: Array = key("Pa", "the filling's wall sigma_n there")

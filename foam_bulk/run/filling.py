@@ -26,7 +26,8 @@ from foam_bulk.openfoam import FILLING_JUDGED_FIELDS
 from foam_bulk.run.log import LogState
 from foam_bulk.run.result import residual_text
 
-__all__ = ["PE_SOURCE", "initial_state_of", "map_filling_state", "not_at_rest", "pe_source"]
+__all__ = ["PE_SOURCE", "check_initial_state", "initial_state_of", "map_filling_state",
+           "not_at_rest", "pe_source"]
 
 #: the source case of the mapped p_e, inside the discharge case
 PE_SOURCE = "initial_state"
@@ -49,6 +50,14 @@ def initial_state_of(case: Path) -> Path | None:
     except (OSError, ValueError, KeyError, TypeError):
         return None
     return Path(str(value)) if value else None
+
+
+def check_initial_state(case: Path) -> None:
+    """A RunError before anything runs when the case's [load] initial_state is no filling
+    case at rest."""
+    filling = initial_state_of(case)
+    if filling is not None:
+        _latest_p(filling)
 
 
 def _latest_p(filling: Path) -> Path:

@@ -18,6 +18,7 @@ from foam_bulk.run.case_files import (
     results_present,
     scene_settings,
 )
+from foam_bulk.run.filling import check_initial_state
 from foam_bulk.run.log import STALL_ITERATIONS, STALL_WINDOWS
 
 __all__ = ["MIN_CELLS_PER_PROCESS", "RunSettings", "check_start"]
@@ -99,6 +100,8 @@ def check_start(case: Path, resume: bool) -> None:
         raise RunError(f"{msg}\n{hint}")
     if read_control(case)[0] == FILLING_SOLVER:
         solver_binary(FILLING_SOLVER)  # a ToolchainError with the fix: make solver
+    if not resume:
+        check_initial_state(case)
     if needs_plugin(case) and not plugin_library().is_file():
         msg = f"{plugin_library()}: the viscosity plug-in is not built"
         hint = "run 'make plugin' (or set FOAM_BULK_LIB to the directory that holds it)"
