@@ -1,23 +1,27 @@
-"""Benchmark: the paper silo filled, at rest (bulkStressFoam), on coarse, medium and fine meshes.
+"""Benchmark: the filled paper silo at rest, made, run and reported by foam-bulk, on coarse,
+medium and fine meshes, against Janssen with K = lambda.
 
-Each case is ``cases/verification/filling-silo`` on the mesh ``foam-bulk make-case
-cases/paper-silo/scene.toml --mesh LEVEL`` writes (480, 1,904 and 7,584 cells), with the
-coefficients of ``cases/example-powder/material.json`` (rho_b = 480 kg/m3, lambda, eq 10's
-rho_s, Gamma and rho_b_lambda, the cone of eqs 3 and 6) and the scene's wall friction
-(tan 21.8 deg = 0.40). The table prints, against Janssen with K = lambda (A/U = D/4, the
-shaft's height below the free surface): the largest shaft wall normal stress and its ratio
-to Janssen's largest ("Janssen ratio"), the median of wall sigma_n over the section-mean
-sigma_v one diameter from either end of the shaft ("lateral", target lambda), the largest
-section-mean sigma_v of the shaft and its ratio, the largest hopper wall normal stress
-(at the transition corner: not mesh-converged), the yielded cells, the iterations and the
-solver's wall time. Then the shaft's wall sigma_n profile, medium against fine (largest
-difference at the medium faces, over the fine largest). ``--variants`` adds phi_i 20 and 40
-deg (tan(phi_beta) by eq 11) and a cohesionless powder (d0 = md = 0) on the listed levels;
-``--discharge`` also times simpleFoam's discharge (``foam-bulk run`` of the make-case case:
-its simpleFoam stage on the same mesh, and the whole run with the scene's mesh sequence).
-``--keep DIR`` keeps the cases.
+Each case is ``foam-bulk make-case cases/paper-silo/scene.toml --load-case filling --mesh
+LEVEL`` (480, 1,904 and 7,584 cells; the example powder, the scene's friction wall tan 21.8
+deg = 0.40), ``foam-bulk run`` and ``foam-bulk report --no-render``; every number is read from
+run.json and report.json. The table prints per case: cells, converged, iterations, the run's
+wall time and the solver's; the shaft's largest wall normal stress over Janssen's with
+K = lambda ("sn ratio", target within 5 %), the lateral pressure ratio over lambda
+("K ratio", target within 10 %), the largest section-mean vertical stress over Janssen's,
+the hopper's largest wall normal stress (at the transition corner: singular, not
+mesh-converged) and the yielded cells. Then the shaft's wall normal stress profile, medium
+against fine (largest difference at the medium faces, over the fine largest; target 3 %).
 
-Run: ``make bench-filling`` (about a minute; ``--levels coarse,medium`` for less).
+``--variants LEVELS`` repeats it for materials derived from the example (as ``foam-bulk
+study`` derives them, :func:`foam_bulk.study.cases.derive_material`): phi_i 20 and 40 deg
+(tan(phi_beta) by eq 11) and cohesionless (d0 = md = 0). ``--discharge LEVEL`` also makes
+and runs the discharge of the same scene on that mesh (simpleFoam, with its mesh sequence,
+as ``foam-bulk run`` runs it) in the same benchmark run, and prints the filled case's wall
+time over the discharge's (target: at most 1 on the medium mesh). ``--keep DIR`` keeps the
+cases.
+
+Run: ``make bench-filling`` (the example on three meshes, the variants on medium and fine,
+the discharge on medium: about 5 minutes on a quiet machine).
 """
 
 from __future__ import annotations
@@ -25,227 +29,167 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import resource
 import shutil
-import subprocess
 import tempfile
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from foamlib import FoamFieldFile, FoamFile
+from foamlib import FoamFieldFile
 
 from foam_bulk.cli import main as foam_bulk
-from foam_bulk.model.material import tan_phi_beta_of_phi_i
-from foam_bulk.openfoam import project_root, run_env
+from foam_bulk.model.material import load_material, material_to_json
+from foam_bulk.openfoam import project_root, solver_binary
+from foam_bulk.study.cases import derive_material
 
 ROOT = project_root()
 PAPER = ROOT / "cases" / "paper-silo" / "scene.toml"
 EXAMPLE = ROOT / "cases" / "example-powder" / "material.json"
-TEMPLATE = ROOT / "cases" / "verification" / "filling-silo"
-SOLVER = ROOT / "build" / "bin" / "bulkStressFoam"
-RHO_B = 480.0  # kg/m3
-G = 9.81  # m/s2
-D = 1.0  # m, shaft diameter
-HEIGHT = 7.0  # m
-TRANSITION = 0.5 * (1.0 - 0.3) / math.tan(math.radians(20.0))  # m, hopper height
-MU_W = math.tan(math.radians(21.8))
+VARIANTS: dict[str, dict[str, float]] = {
+    "phi_i 20": {"phi_i_deg": 20.0},
+    "phi_i 40": {"phi_i_deg": 40.0},
+    "cohesionless": {"cohesion_factor": 0.0},
+}
 
 
 @dataclass
 class Result:
     label: str
+    level: str
     cells: int
     converged: bool
+    iterations: int
+    wall_s: float  # foam-bulk run, every stage
+    solver_s: float  # the solver's stage
+    sn_ratio: float
+    k_ratio: float
+    sv_ratio: float
     sn_max: float
-    sn_janssen: float
-    lateral: float
-    sv_max: float
-    sv_janssen: float
     hopper_max: float
     yielded: int
-    iterations: int
-    wall_s: float
-    cpu_s: float
     wall_z: np.ndarray
     wall_sn: np.ndarray
 
 
-def janssen(depth: Any, k: float) -> Any:
-    """Janssen's sigma_v [Pa] with K = k, mu = MU_W, A/U = D/4, at depth [m]."""
-    a_u = D / 4
-    return RHO_B * G * a_u / (k * MU_W) * (1 - np.exp(-k * MU_W * depth / a_u))
+def _json(path: Path) -> dict[str, Any]:
+    return dict(json.loads(path.read_text()))
 
 
-def coefficients(material: dict[str, Any]) -> dict[str, float]:
-    """constant/bulkStressProperties from a foam-bulk material file."""
-    dp = material["drucker_prager"]
-    comp = material["compaction"]
-    return {
-        "rhoB": RHO_B, "lambda": float(comp["lambda"]), "rhoS": float(material["rho_s"]),
-        "Gamma": float(dp["Gamma"]), "rhoBLambda": float(comp["rho_b_lambda"]),
-        "rhoB0": float(dp["rho_b0"]), "p0": float(material["p0"]),
-        "tanPhiBeta": float(dp["tan_phi_beta"]), "d0": float(dp["d0"]), "md": float(dp["md"]),
-    }
+def _yielded(case: Path, run: dict[str, Any]) -> int:
+    last = case / f"{run['last_time']:g}" / "yielded"
+    return int(np.asarray(FoamFieldFile(last).internal_field, dtype=float).sum())
 
 
-def make_case(dest: Path, level: str, coeffs: dict[str, float]) -> Path:
-    """The filling-silo case on make-case's mesh at ``level``."""
-    made = dest.with_name(dest.name + "-made")
-    assert foam_bulk(["make-case", str(PAPER), "-o", str(made), "--mesh", level, "-q",
-                      "--force"]) == 0
-    shutil.copytree(TEMPLATE, dest)
-    shutil.copy(made / "system" / "blockMeshDict", dest / "system" / "blockMeshDict")
-    with FoamFile(dest / "constant" / "bulkStressProperties") as f:
-        for key, value in coeffs.items():
-            f[key] = value
-    with FoamFile(dest / "0" / "D") as f:
-        f["boundaryField", "wall", "mu"] = MU_W
-    return made
-
-
-def run(case: Path, *args: str) -> subprocess.CompletedProcess[str]:
-    proc = subprocess.run(list(args), cwd=case, env=run_env(), capture_output=True, text=True,
-                          check=False)
-    (case / f"log.{Path(args[0]).name}").write_text(proc.stdout + proc.stderr)
-    return proc
-
-
-def patch_entry(field: Path, patch: str, key: str) -> np.ndarray:
-    """An entry of a patch of a field file, as floats."""
-    boundary: Any = FoamFieldFile(field).boundary_field
-    return np.asarray(boundary[patch][key], dtype=float)
-
-
-def latest(case: Path) -> Path:
-    return max((p for p in case.iterdir() if p.name.replace(".", "").isdigit()),
-               key=lambda p: float(p.name))
-
-
-def evaluate(label: str, case: Path, lam: float) -> Result:
-    """Mesh, run and measure one case."""
-    run(case, "blockMesh")
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    start = time.perf_counter()
-    proc = run(case, str(SOLVER))
-    wall = time.perf_counter() - start
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
-    log = proc.stdout
-    t = latest(case)
-    for func in ("writeCellCentres", "writeCellVolumes"):
-        run(case, "postProcess", "-func", func, "-time", t.name)
-    c = np.asarray(FoamFieldFile(t / "C").internal_field, dtype=float)
-    v = np.asarray(FoamFieldFile(t / "V").internal_field, dtype=float)
-    wall_c = patch_entry(t / "C", "wall", "value")
-    sn = patch_entry(t / "D", "wall", "sigmaN")
-    sv = -np.asarray(FoamFieldFile(t / "sigma").internal_field, dtype=float)[:, 5]
-    yielded = np.asarray(FoamFieldFile(t / "yielded").internal_field, dtype=float)
-
-    shaft = np.hypot(wall_c[:, 0], wall_c[:, 1]) > D / 2 - 1e-3
-    z = np.round(c[:, 2], 6)
-    layers = [h for h in np.unique(z) if h > TRANSITION]
-    means = {h: float(np.sum(sv[z == h] * v[z == h]) / np.sum(v[z == h])) for h in layers}
-    zw = wall_c[shaft, 2]
-    band = [h for h in layers if TRANSITION + D < h < HEIGHT - D]
-    lateral = float(np.median([sn[shaft][np.argmin(np.abs(zw - h))] / means[h] for h in band]))
-    order = np.argsort(zw)
+def filled(label: str, level: str, case: Path, material: Path | None) -> Result:
+    """make-case, run and report one filled case; its numbers."""
+    extra = ["--material", str(material)] if material is not None else []
+    assert foam_bulk(["make-case", str(PAPER), "--load-case", "filling", "--mesh", level,
+                      "-o", str(case), "-q", "--force", *extra]) == 0
+    foam_bulk(["run", str(case), "-q", "--clean"])
+    assert foam_bulk(["report", str(case), "--no-render"]) == 0
+    run, rep = _json(case / "run.json"), _json(case / "report" / "report.json")
+    wall = rep["profiles"]["wall"]
+    shaft = np.array(wall["part"]) == "shaft"
+    sn = np.array(wall["normal_stress_Pa"], dtype=float)
+    z = np.array(wall["height_m"], dtype=float)
     return Result(
-        label=label, cells=len(v), converged="bulkStressFoam: converged in" in log,
-        sn_max=float(sn[shaft].max()), sn_janssen=lam * float(janssen(HEIGHT - TRANSITION, lam)),
-        lateral=lateral, sv_max=max(means.values()),
-        sv_janssen=float(janssen(HEIGHT - TRANSITION, lam)),
-        hopper_max=float(sn[~shaft].max()) if np.any(~shaft) else math.nan,
-        yielded=int(yielded.sum()), iterations=log.count("\nTime = "), wall_s=wall, cpu_s=cpu,
-        wall_z=zw[order], wall_sn=sn[shaft][order],
-    )
+        label=label, level=level, cells=rep["cells"], converged=rep["converged"],
+        iterations=run["iterations"], wall_s=run["wall_time_s"],
+        solver_s=next(s["wall_time_s"] for s in run["stages"] if s["name"] == "bulkStressFoam"),
+        sn_ratio=rep["max_shaft_wall_normal_stress_Pa"]
+        / rep["janssen_filling_max_wall_normal_stress_Pa"],
+        k_ratio=rep["shaft_lateral_pressure_ratio"] / rep["janssen_filling_K"],
+        sv_ratio=rep["ratio_to_janssen"], sn_max=rep["max_shaft_wall_normal_stress_Pa"],
+        hopper_max=float(sn[~shaft].max()) if (~shaft).any() else math.nan,
+        yielded=_yielded(case, run), wall_z=z[shaft], wall_sn=sn[shaft])
 
 
-def time_discharge(made: Path) -> tuple[float, float, float]:
-    """simpleFoam's discharge on make-case's case as ``foam-bulk run`` runs it: the
-    simpleFoam stage on this mesh and the whole run (mesh sequence included) [s], and the
-    CPU time of the whole run's processes [s]."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    foam_bulk(["run", str(made), "--clean", "-q"])
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
-    record = json.loads((made / "run.json").read_text())
-    stage = [s for s in record["stages"] if s["name"] == "simpleFoam"]
-    solver = float(stage[-1]["wall_time_s"]) if stage else math.nan
-    return solver, float(record["wall_time_s"]), cpu
-
-
-def print_table(results: list[Result]) -> None:
-    print(f"  {'case':26s} {'cells':>6s} {'conv':>5s} {'sn max Pa':>9s} {'Janssen':>8s}"
-          f" {'ratio':>6s} {'lateral':>7s} {'sv max Pa':>9s} {'ratio':>6s} {'hopper Pa':>9s}"
-          f" {'yield':>6s} {'iters':>6s} {'wall s':>7s} {'cpu s':>6s}")
-    for r in results:
-        print(f"  {r.label:26s} {r.cells:6d} {'yes' if r.converged else 'NO':>5s}"
-              f" {r.sn_max:9.1f} {r.sn_janssen:8.1f} {r.sn_max / r.sn_janssen:6.3f}"
-              f" {r.lateral:7.4f} {r.sv_max:9.1f} {r.sv_max / r.sv_janssen:6.3f}"
-              f" {r.hopper_max:9.1f} {r.yielded:6d} {r.iterations:6d} {r.wall_s:7.2f}"
-              f" {r.cpu_s:6.2f}")
+def discharge(level: str, case: Path) -> tuple[float, float, int]:
+    """The discharge of the same scene, as foam-bulk run runs it: its wall time [s], its
+    simpleFoam stage on this mesh [s] and its iterations there."""
+    assert foam_bulk(["make-case", str(PAPER), "--mesh", level, "-o", str(case), "-q",
+                      "--force"]) == 0
+    foam_bulk(["run", str(case), "-q", "--clean"])
+    run = _json(case / "run.json")
+    stage = [s for s in run["stages"] if s["name"] == "simpleFoam"]
+    return float(run["wall_time_s"]), float(stage[-1]["wall_time_s"]), int(run["iterations"])
 
 
 def profile_change(coarse: Result, fine: Result) -> float:
-    """Largest |sigma_n| difference of the shaft wall profiles, at the coarser faces, over
-    the finer profile's largest (linear interpolation of the finer)."""
-    sel = (coarse.wall_z > TRANSITION + 0.05) & (coarse.wall_z < HEIGHT - 0.1)
+    """Largest |sigma_n| difference of the shaft wall profiles at the coarser faces, over the
+    finer profile's largest (the finer interpolated), 0.05 m from the transition and
+    0.1 m from the top."""
+    z_t = float(fine.wall_z.min()) - 1e-9
+    sel = (coarse.wall_z > z_t + 0.05) & (coarse.wall_z < 7.0 - 0.1)
     other = np.interp(coarse.wall_z[sel], fine.wall_z, fine.wall_sn)
     return float(np.abs(coarse.wall_sn[sel] - other).max() / fine.wall_sn.max())
+
+
+def print_table(results: list[Result]) -> None:
+    print(f"  {'case':22s} {'cells':>6s} {'conv':>5s} {'iters':>6s} {'run s':>7s}"
+          f" {'solver s':>8s} {'sn max Pa':>9s} {'sn ratio':>8s} {'K ratio':>7s}"
+          f" {'sv ratio':>8s} {'hopper Pa':>9s} {'yield':>6s}")
+    for r in results:
+        print(f"  {r.label + ' ' + r.level:22s} {r.cells:6d} {'yes' if r.converged else 'NO':>5s}"
+              f" {r.iterations:6d} {r.wall_s:7.2f} {r.solver_s:8.2f} {r.sn_max:9.1f}"
+              f" {r.sn_ratio:8.4f} {r.k_ratio:7.4f} {r.sv_ratio:8.4f} {r.hopper_max:9.1f}"
+              f" {r.yielded:6d}")
+
+
+def _materials(root: Path) -> dict[str, Path | None]:
+    out: dict[str, Path | None] = {"example": None}
+    base = load_material(EXAMPLE)
+    for label, change in VARIANTS.items():
+        path = root / f"material-{label.replace(' ', '')}.json"
+        path.write_text(json.dumps(material_to_json(derive_material(base, **change)), indent=2))
+        out[label] = path
+    return out
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--levels", default="coarse,medium,fine")
-    parser.add_argument("--variants", default="", help="levels for phi_i 20, 40 and c = 0")
-    parser.add_argument("--discharge", action="store_true")
+    parser.add_argument("--variants", default="medium,fine",
+                        help="levels for phi_i 20, 40 and the cohesionless material ('' none)")
+    parser.add_argument("--discharge", default="medium", help="level of the discharge ('' none)")
     parser.add_argument("--keep", type=Path)
     args = parser.parse_args()
-    assert SOLVER.exists(), f"{SOLVER} missing: run 'make solver'"
-    material = json.loads(EXAMPLE.read_text())
-    base = coefficients(material)
-    lam = base["lambda"]
+    solver_binary("bulkStressFoam")  # 'make solver' first
     root = args.keep or Path(tempfile.mkdtemp(prefix="bench-filling-"))
     root.mkdir(parents=True, exist_ok=True)
+    materials = _materials(root)
+    runs = [("example", level) for level in filter(None, args.levels.split(","))]
+    runs += [(label, level) for level in filter(None, args.variants.split(","))
+             for label in VARIANTS]
+    results: dict[tuple[str, str], Result] = {}
+    for label, level in runs:
+        case = root / f"filling-{label.replace(' ', '')}-{level}"
+        results[label, level] = filled(label, level, case, materials[label])
+    timing = None
+    if args.discharge:
+        timing = discharge(args.discharge, root / f"discharge-{args.discharge}")
 
-    results: dict[str, Result] = {}
-    discharge: dict[str, tuple[float, float, float]] = {}
-    for level in args.levels.split(","):
-        case = root / f"filling-{level}"
-        shutil.rmtree(case, ignore_errors=True)
-        made = make_case(case, level, base)
-        results[level] = evaluate(f"example {level}", case, lam)
-        if args.discharge:
-            discharge[level] = time_discharge(made)
-    variants: list[Result] = []
-    for level in filter(None, args.variants.split(",")):
-        for label, change in (("phi_i 20", {"tanPhiBeta": tan_phi_beta_of_phi_i(
-                                  math.radians(20.0))}),
-                              ("phi_i 40", {"tanPhiBeta": tan_phi_beta_of_phi_i(
-                                  math.radians(40.0))}),
-                              ("cohesionless", {"d0": 0.0, "md": 0.0})):
-            case = root / f"filling-{label.replace(' ', '')}-{level}"
-            shutil.rmtree(case, ignore_errors=True)
-            make_case(case, level, {**base, **change})
-            variants.append(evaluate(f"{label} {level}", case, lam))
-
-    print(f"bulkStressFoam, the paper silo filled: Janssen with K = lambda = {lam:.4f},"
-          f" mu_w = {MU_W:.4f}, rho_b = {RHO_B:g} kg/m3")
-    print_table([*results.values(), *variants])
-    if "medium" in results and "fine" in results:
-        diff = profile_change(results["medium"], results["fine"])
-        print(f"  shaft wall sigma_n, medium against fine: largest difference {diff:.2%}"
-              " of the fine largest")
-    if "coarse" in results and "medium" in results:
-        diff = profile_change(results["coarse"], results["medium"])
-        print(f"  shaft wall sigma_n, coarse against medium: largest difference {diff:.2%}")
-    for level, (solver_s, total_s, cpu_s) in discharge.items():
-        print(f"  simpleFoam discharge on {level}: {solver_s:.1f} s on this mesh, {total_s:.1f} s"
-              f" with the mesh sequence, {cpu_s:.1f} s CPU (bulkStressFoam"
-              f" {results[level].wall_s:.1f} s, {results[level].cpu_s:.1f} s CPU)")
+    print("foam-bulk filling (bulkStressFoam, make-case/run/report), the paper silo: sn ratio "
+          "= shaft's largest wall sigma_n / Janssen's (K = lambda, mu = 0.40), K ratio = "
+          "lateral pressure ratio / lambda, sv ratio = largest section-mean sigma_v / "
+          "Janssen's")
+    print_table(list(results.values()))
+    for label in ["example", *VARIANTS]:
+        for a, b in (("coarse", "medium"), ("medium", "fine")):
+            if (label, a) in results and (label, b) in results:
+                diff = profile_change(results[label, a], results[label, b])
+                print(f"  {label}: shaft wall sigma_n, {a} against {b}: largest difference "
+                      f"{diff:.2%} of the {b} largest")
+    if timing is not None:
+        total, stage, iters = timing
+        mine = results.get(("example", args.discharge))
+        print(f"  discharge on {args.discharge}: foam-bulk run {total:.2f} s (simpleFoam on this "
+              f"mesh {stage:.2f} s, {iters} iterations)")
+        if mine is not None:
+            print(f"  filled {args.discharge} over discharge {args.discharge}, wall time of "
+                  f"foam-bulk run: {mine.wall_s / total:.3f} (solver stages: "
+                  f"{mine.solver_s / stage:.3f})")
     if not args.keep:
         shutil.rmtree(root, ignore_errors=True)
 

@@ -151,8 +151,10 @@ class WallProfile(Record):
     height_m: Array = key("m", "the face's height z above the outlet")
     radius_m: Array = key("m", "the face's distance from the axis")
     part: list[str] = key("", "shaft or hopper")
-    normal_stress_Pa: Array = key("Pa", "sigma_n = rho_b (p - n.s)")
-    shear_stress_Pa: Array = key("Pa", "tau_w = rho_b s.t (> 0: the solid drags the wall down)")
+    normal_stress_Pa: Array = key("Pa", "sigma_n = rho_b (p - n.s) (a filling report: the wall "
+                                  "condition's sigmaN)")
+    shear_stress_Pa: Array = key("Pa", "tau_w = rho_b s.t (> 0: the solid drags the wall down; "
+                                 "filling: the wall's traction on the solid, upward)")
     janssen_model_consistent_normal_Pa: Array | None = key(
         "Pa", "model-consistent Janssen sigma_n in the shaft (discharge: K = 1, sigma; filling: "
         "K = lambda, K sigma_v; null in the hopper)", omit_none=True)
@@ -179,8 +181,9 @@ class SectionProfile(Record):
     depth_m: Array = key("m", "its depth below the top of the fill (silo height - z)")
     band_bottom_m: Array = key("m", "the band's lowest z")
     band_top_m: Array = key("m", "the band's highest z")
-    vertical_stress_Pa: Array = key("Pa", "volume-weighted mean of rho_b (p - 2 nu dUz/dz)")
-    pressure_Pa: Array = key("Pa", "volume-weighted mean of rho_b p")
+    vertical_stress_Pa: Array = key("Pa", "volume-weighted mean of rho_b (p - 2 nu dUz/dz) "
+                                    "(a filling report: of -sigma_zz)")
+    pressure_Pa: Array = key("Pa", "volume-weighted mean of rho_b p (filling: of p)")
     janssen_model_consistent_Pa: Array | None = key(
         "Pa", "model-consistent Janssen in the shaft (null in the hopper)", omit_none=True)
     en1991_p_vf_Pa: Array | None = key("Pa", "EN 1991-4 p_vf in the shaft", omit_none=True)
