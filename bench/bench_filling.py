@@ -27,6 +27,8 @@ the discharge on medium: about 5 minutes on a quiet machine).
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
 import math
 import shutil
@@ -46,6 +48,9 @@ from foam_bulk.study.cases import derive_material
 ROOT = project_root()
 PAPER = ROOT / "cases" / "paper-silo" / "scene.toml"
 EXAMPLE = ROOT / "cases" / "example-powder" / "material.json"
+#: the paper silo's shaft-hopper transition [m] and its switch zone, D/4 above it
+TRANSITION = 0.5 * (1.0 - 0.3) / math.tan(math.radians(20.0))
+SWITCH_ZONE = 0.25
 VARIANTS: dict[str, dict[str, float]] = {
     "phi_i 20": {"phi_i_deg": 20.0},
     "phi_i 40": {"phi_i_deg": 40.0},
@@ -116,12 +121,12 @@ def discharge(level: str, case: Path) -> tuple[float, float, int]:
     return float(run["wall_time_s"]), float(stage[-1]["wall_time_s"]), int(run["iterations"])
 
 
-def profile_change(coarse: Result, fine: Result) -> float:
+def profile_change(coarse: Result, fine: Result, above: float = 0.05) -> float:
     """Largest |sigma_n| difference of the shaft wall profiles at the coarser faces, over the
-    finer profile's largest (the finer interpolated), 0.05 m from the transition and
-    0.1 m from the top."""
-    z_t = float(fine.wall_z.min()) - 1e-9
-    sel = (coarse.wall_z > z_t + 0.05) & (coarse.wall_z < 7.0 - 0.1)
+    finer profile's largest (the finer interpolated), ``above`` m above the transition and
+    0.1 m below the top."""
+    z_t = TRANSITION
+    sel = (coarse.wall_z > z_t + above) & (coarse.wall_z < 7.0 - 0.1)
     other = np.interp(coarse.wall_z[sel], fine.wall_z, fine.wall_sn)
     return float(np.abs(coarse.wall_sn[sel] - other).max() / fine.wall_sn.max())
 
@@ -165,10 +170,12 @@ def main() -> None:
     results: dict[tuple[str, str], Result] = {}
     for label, level in runs:
         case = root / f"filling-{label.replace(' ', '')}-{level}"
-        results[label, level] = filled(label, level, case, materials[label])
+        with contextlib.redirect_stdout(io.StringIO()):  # run's and report's own lines
+            results[label, level] = filled(label, level, case, materials[label])
     timing = None
     if args.discharge:
-        timing = discharge(args.discharge, root / f"discharge-{args.discharge}")
+        with contextlib.redirect_stdout(io.StringIO()):
+            timing = discharge(args.discharge, root / f"discharge-{args.discharge}")
 
     print("foam-bulk filling (bulkStressFoam, make-case/run/report), the paper silo: sn ratio "
           "= shaft's largest wall sigma_n / Janssen's (K = lambda, mu = 0.40), K ratio = "
@@ -178,9 +185,11 @@ def main() -> None:
     for label in ["example", *VARIANTS]:
         for a, b in (("coarse", "medium"), ("medium", "fine")):
             if (label, a) in results and (label, b) in results:
-                diff = profile_change(results[label, a], results[label, b])
+                near = profile_change(results[label, a], results[label, b])
+                far = profile_change(results[label, a], results[label, b], SWITCH_ZONE)
                 print(f"  {label}: shaft wall sigma_n, {a} against {b}: largest difference "
-                      f"{diff:.2%} of the {b} largest")
+                      f"{near:.2%} of the {b} largest from 0.05 m above the transition, "
+                      f"{far:.2%} above the switch zone (D/4 above it)")
     if timing is not None:
         total, stage, iters = timing
         mine = results.get(("example", args.discharge))

@@ -242,3 +242,17 @@ def test_the_log_parser_reads_the_solvers_residuals_and_its_stop() -> None:
     _feed(other, [*iteration(1, 0.1, 0.1),
                   "bulkStressFoam: not converged at time 1 (endTime): load step 1 of 1"])
     assert other.solver_not_converged and not other.converged(1e-5)
+
+
+def test_run_without_the_solver_says_make_solver(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    rc, case = _filling(tmp_path)
+    assert rc == 0
+    (tmp_path / "empty").mkdir()
+    monkeypatch.setenv("FOAM_BULK_BIN", str(tmp_path / "empty"))
+    assert main(["run", str(case), "-q"]) == 2  # before any process starts (conftest)
+    err = capsys.readouterr().err
+    assert "bulkStressFoam: foam-bulk's solver bulkStressFoam is not built" in err
+    assert "run 'make solver'" in err
+    assert not (case / "run.json").exists() and not (case / "log.blockMesh").exists()

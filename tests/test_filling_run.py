@@ -185,3 +185,14 @@ def test_discharge_starts_from_the_filled_state(filled: Path, tmp_path: Path,
     assert "the filling case has no converged state (run.json status: not run)" in (
         capsys.readouterr().err)
     assert not (other / "log.blockMesh").exists()  # refused before anything ran
+
+
+def test_export_of_the_filled_silo(filled: Path, tmp_path: Path) -> None:
+    out = tmp_path / "filled.vtu"
+    assert main(["export", str(filled), "-o", str(out)]) == 0
+    from foam_bulk.post.export import read_export
+
+    mesh = read_export(out)
+    assert "sigma_zz_Pa" in mesh.cell_data and "sigmaEq" in mesh.cell_data
+    wall = read_export(out.with_name("filled-wall.vtu"))
+    assert {"sigma_n_Pa", "tau_w_Pa"} <= set(wall.cell_data)

@@ -1,11 +1,18 @@
-"""``foam-bulk toolchain``: where OpenFOAM, its sources and the plug-in are."""
+"""``foam-bulk toolchain``: where OpenFOAM, its sources, the plug-in and the filling solver
+are."""
 
 from __future__ import annotations
 
 import argparse
 import shutil
 
-from foam_bulk.openfoam import OPENFOAM_RUN_DIR, plugin_library, project_root
+from foam_bulk.openfoam import (
+    FILLING_SOLVER,
+    OPENFOAM_RUN_DIR,
+    plugin_library,
+    project_root,
+    solver_bin_dir,
+)
 
 __all__ = ["add_arguments", "run"]
 
@@ -23,7 +30,9 @@ def run(args: argparse.Namespace) -> int:
         "OpenFOAM run dir": OPENFOAM_RUN_DIR,
         "OpenFOAM sources": str(src.resolve()) if src.exists() else None,
         "plug-in": str(plugin_library()) if plugin_library().exists() else None,
+        FILLING_SOLVER: str(solver) if (solver := solver_bin_dir() / FILLING_SOLVER).exists()
+        else None,
     }
     for key, value in items.items():
-        print(f"{key:18s} {value or 'MISSING (make setup / make plugin)'}")
+        print(f"{key:18s} {value or 'MISSING (make setup / make plugin / make solver)'}")
     return 1 if args.check and not all(items.values()) else 0

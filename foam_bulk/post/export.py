@@ -22,6 +22,8 @@ from pathlib import Path
 from typing import Any, Literal
 
 from foam_bulk.errors import ReportError
+from foam_bulk.post.filling import build_filling_report
+from foam_bulk.post.filling_read import load_case_of, read_filling
 from foam_bulk.post.reader import read_case
 from foam_bulk.post.report import build_report
 from foam_bulk.post.revolve import revolve
@@ -31,7 +33,8 @@ __all__ = ["CELL_FIELDS", "FORMATS", "WALL_FIELDS", "ExportResult", "export_case
 
 FORMATS = ("vtu", "vtk", "xdmf")
 Format = Literal["vtu", "vtk", "xdmf"]
-CELL_FIELDS = ("p", "U", "nu", "q0", "pe", "yielded", "p_Pa", "sigma_zz_Pa", "U_magnitude_m_s")
+CELL_FIELDS = ("p", "U", "nu", "q0", "pe", "yielded", "p_Pa", "sigma_zz_Pa", "U_magnitude_m_s",
+               "D", "sigmaEq")
 WALL_FIELDS = ("p", "wallShearStress", "sigma_n_Pa", "tau_w_Pa")
 
 
@@ -119,8 +122,12 @@ def export_case(case: Path | str, fmt: str | None = None, output: Path | str | N
     beside it (``NAME-wall.FMT``); ``revolve_sectors``: the full silo of a wedge."""
     out_arg = Path(output) if output is not None else None
     kind = export_format(fmt, out_arg)
-    data = read_case(case, time=time, latest_finite=latest_finite, previous=False)
-    rep = build_report(data)  # adds the SI fields to the cells and the wall faces
+    if load_case_of(case) == "filling":  # the silo at rest: its own fields, in Pa
+        data, extra = read_filling(case, time=time)
+        rep = build_filling_report(data, extra)
+    else:
+        data = read_case(case, time=time, latest_finite=latest_finite, previous=False)
+        rep = build_report(data)  # adds the SI fields to the cells and the wall faces
     cells, wall = data.internal, data.wall
     fields, wall_fields = _keep(cells, CELL_FIELDS), _keep(wall, WALL_FIELDS)
     if revolve_sectors is not None:

@@ -35,7 +35,13 @@ from foam_bulk.model.janssen import GRAVITY, WallLaw, filling_wall_law, shaft_st
 from foam_bulk.model.material import phi_i_of_tan_phi_beta
 from foam_bulk.post.filling_read import FillingFields
 from foam_bulk.post.filling_text import filling_verdict
-from foam_bulk.post.loads import Bands, WallFaces, section_bands, wall_profile
+from foam_bulk.post.loads import (
+    Bands,
+    WallFaces,
+    section_bands,
+    wall_face_stresses,
+    wall_profile,
+)
 from foam_bulk.post.notes import read_notes
 from foam_bulk.post.numbers import (
     JanssenNumbers,
@@ -192,6 +198,7 @@ def build_filling_report(data: CaseData, extra: FillingFields,
     law = filling_wall_law(mu, wall.adhesion_Pa, lam)
     with np.errstate(over="ignore", invalid="ignore"):
         wall_faces, bottom = wall_profile(data.fields.wall_arrays, 1.0, z_t)
+        data.wall.cell_data["tau_w_Pa"] = wall_face_stresses(data.fields.wall_arrays, 1.0)[3]
         bands = replace(section_bands(data.fields.cells, 1.0, extra.vertical_stress_Pa),
                         notes=[])
     run = _run_numbers(data)
