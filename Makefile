@@ -87,8 +87,9 @@ bench-transient: setup plugin
 bench-study: setup plugin
 	$(PY) bench/bench_study.py
 
-## bench-filling: the filled paper silo (bulkStressFoam) on three meshes against Janssen (a minute)
-bench-filling: setup solver
+## bench-filling: the filled paper silo made, run and reported on three meshes, with phi_i 20, 40
+## and a cohesionless powder, against Janssen with K = lambda; the discharge's time (5 minutes)
+bench-filling: setup plugin solver
 	$(PY) bench/bench_filling.py
 
 ## bench: all benchmarks

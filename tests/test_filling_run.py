@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +20,7 @@ import numpy as np
 import pytest
 from foamlib import FoamFieldFile
 from pngs import assert_real_png
-from scenes import PAPER
+from scenes import EXAMPLE, PAPER
 
 from foam_bulk.cli import main
 from foam_bulk.model.janssen import GRAVITY
@@ -196,3 +197,44 @@ def test_export_of_the_filled_silo(filled: Path, tmp_path: Path) -> None:
     assert "sigma_zz_Pa" in mesh.cell_data and "sigmaEq" in mesh.cell_data
     wall = read_export(out.with_name("filled-wall.vtu"))
     assert {"sigma_n_Pa", "tau_w_Pa"} <= set(wall.cell_data)
+
+
+#: a flat-bottomed slot silo (plane: front and back empty, the axis a symmetry plane; the
+#: bottom beside the outlet is wall too), filled
+SLOT = """
+[material]
+file = "{material}"
+
+[silo]
+shape = "plane"
+diameter = 2.0
+height = 5.0
+hopper_half_angle_deg = 90.0
+outlet_diameter = 0.4
+
+[wall]
+type = "friction"
+friction_angle_deg = 21.8
+
+[load]
+case = "filling"
+"""
+
+
+def test_slot_silo_by_allrun_without_python(tmp_path: Path) -> None:
+    (tmp_path / "slot.toml").write_text(SLOT.format(material=EXAMPLE))
+    case = tmp_path / "slot"
+    assert main(["make-case", str(tmp_path / "slot.toml"), "-o", str(case), "-q"]) == 0
+    env = {"PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}  # no venv, no WM_PROJECT_DIR
+    proc = subprocess.run(["./Allrun"], cwd=case, env=env, capture_output=True, text=True,
+                          check=False)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "bulkStressFoam: converged in" in (case / "log.bulkStressFoam").read_text()
+    assert main(["report", str(case), "--no-render"]) == 0  # judged from the log
+    report = _json(case / "report" / "report.json")
+    assert report["run_record"] == "log" and report["converged"]
+    lam = report["janssen_filling_K"]
+    assert abs(report["shaft_lateral_pressure_ratio"] / lam - 1) < 0.10
+    # a slot's Janssen has A/U = B/2 (two walls); the wall stress follows it
+    assert abs(report["max_shaft_wall_normal_stress_Pa"]
+               / report["janssen_filling_max_wall_normal_stress_Pa"] - 1) < 0.10

@@ -168,3 +168,22 @@ def test_the_sand_runs(sand: Path) -> None:
     log = (case / "log.simpleFoam").read_text()
     assert "FOAM FATAL" not in log
     assert (case / "30" / "U").is_file()
+
+
+@pytest.mark.openfoam
+def test_the_filling_case_needs_no_cap(sand: Path) -> None:
+    """The silo at rest has no cap: the fitted sand fills it (make-case, run, report)."""
+    case = sand / "filled"
+    assert main(["make-case", str(sand / "scene.toml"), "-o", str(case), "-q", "--load-case",
+                 "filling", "--iterations", "8000", "--set", "wall.type=friction",
+                 "--set", "wall.friction_angle_deg=20.0"]) == 0
+    record = json.loads((case / "scene.json").read_text())
+    assert record["model_active"]["cap"]["active"] is False
+    assert record["material"]["drucker_prager"]["R0"] is None
+    assert main(["run", str(case), "-q"]) == 0
+    assert main(["report", str(case), "--no-render"]) == 0
+    report = json.loads((case / "report" / "report.json").read_text())
+    assert report["converged"] and report["janssen_filling_K"] == pytest.approx(LAMBDA)
+    assert abs(report["shaft_lateral_pressure_ratio"] / LAMBDA - 1) < 0.10
+    assert abs(report["max_shaft_wall_normal_stress_Pa"]
+               / report["janssen_filling_max_wall_normal_stress_Pa"] - 1) < 0.05

@@ -97,12 +97,13 @@ def bulk_density(data: CaseData) -> float:
 
 
 def drucker_prager(data: CaseData) -> dict[str, float]:
-    """The material's Drucker-Prager parameters of scene.json."""
+    """The material's Drucker-Prager parameters of scene.json (a material without a cap has
+    no R0 and GammaR: left out)."""
     dp = data.scene.get("material", {}).get("drucker_prager")
     if not isinstance(dp, Mapping):
         msg = f"{data.case}/scene.json: no material.drucker_prager: expected make-case's record"
         raise ReportError(msg)
-    return {k: float(v) for k, v in dp.items()}
+    return {k: float(v) for k, v in dp.items() if v is not None}
 
 
 def check_options(options: Options) -> None:
