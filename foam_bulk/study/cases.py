@@ -87,6 +87,12 @@ class StudySetup:
             msg = f"{scene_path}: scene file not found"
             raise StudyError(msg)
         self.base = load_scene(self.scene_path)
+        if self.base.load_case != "discharge" or any(k == "load.case" and v != "discharge"
+                                                     for k, v in options.fixed):
+            msg = (f'{scene_path}: [load] case = "filling": foam-bulk study measures the '
+                   "discharge's numerics: expected a discharge scene (the filled silo: "
+                   "make-case --load-case filling, run, report; make bench-filling)")
+            raise StudyError(msg)
         self.scene_bytes = self.scene_path.read_bytes()
 
     def case_dir(self, spec: CaseSpec) -> Path:
