@@ -36,7 +36,8 @@ def filling_markdown(rep: Report, images: list[Path]) -> str:
     lines += ["## Verdict", ""] + [f"- {v}" for v in rep.verdict] + [""]
     lines += ["## Numbers", "", "| quantity | value |", "|---|---|"]
     lines += [f"| {a} | {b} |" for a, b in filling_rows(n)] + [""]
-    en = [ln for ln in _en1991_lines(n.en1991) if "hopper loads" not in ln]
+    en = [ln.replace("K_m from phi_i, factors", "K_m = 1.1 lambda by Annex C, factors")
+          for ln in _en1991_lines(n.en1991) if "hopper loads" not in ln]
     lines += en[:-1] + hopper_lines(n) + [""] if en else []
     lines += compare_lines(n)
     lines += ["## Pictures", ""]
