@@ -68,6 +68,7 @@ class HopperReport:
     p_nf_Pa: Array | None  # per wall face (NaN on the shaft)
     p_ne_Pa: Array | None
     model_p_ne_Pa: Array | None
+    model_p_nf_Pa: Array | None
     mean_Pa: float | None
     ratio: float | None
     heights_m: list[float] | None
@@ -131,14 +132,17 @@ def transition_vertical_stress(bands: Bands, silo: SiloGeometry) -> float:
 
 
 def _model(law: WallLaw | None, phi_i: float, p_vft: float, silo: SiloGeometry,
-           gamma: float) -> HopperLoads | None:
-    """The discharge formula with the simulated solid, wall and p_vft."""
+           gamma: float, rest_K: float | None = None) -> HopperLoads | None:
+    """EN 1991-4's formulas with the simulated solid, wall and p_vft (``rest_K``: the bed
+    at rest's lateral ratio, lambda, in place of K_m)."""
     if law is None or not (math.isfinite(p_vft) and p_vft > 0):
         return None
     mu = (law.cohesion + law.slope * p_vft) / p_vft
-    k_m = en1991.k_of_phi_im(phi_i)
+    k_m = en1991.k_of_phi_im(phi_i) if rest_K is None else rest_K
     sources = {
-        "K": f"K_m = 1.1 (1 - sin phi_i) = {k_m:.4g} (EN 1991-4 4.2.2), only in (6.1)",
+        "K": f"K_m = 1.1 (1 - sin phi_i) = {k_m:.4g} (EN 1991-4 4.2.2), only in (6.1)"
+        if rest_K is None else f"lambda = {k_m:.4g}, the lateral ratio at rest (eq 9), only "
+        "in (6.1)",
         "mu_h": "the simulated wall's law tau_w/sigma_n at p_vft "
                 f"({law.cohesion:.4g} Pa + {law.slope:.4g} sigma_n)",
         "phi_i": f"the material's phi_i = {phi_i:.4g} deg (eq 11)",
@@ -157,7 +161,8 @@ def _shape(silo: SiloGeometry) -> int:
 
 def _model_record(m: HopperLoads) -> HopperModelNumbers:
     return HopperModelNumbers(steep=m.steep, K=m.K, mu_h=m.mu_h, mu_heff=m.mu_heff,
-                              phi_i_deg=m.phi_i_deg, F_e=m.F_e, n_e=m.n_e,
+                              phi_i_deg=m.phi_i_deg, F_f=m.F_f, n_f=m.n_f,
+                              F_e=m.F_e, n_e=m.n_e,
                               p_vft_Pa=m.p_vft_Pa, sources=dict(m.sources))
 
 
@@ -221,15 +226,16 @@ def _means(wall: WallFaces, model_p_ne: Array | None, silo: SiloGeometry
 
 def hopper_report(en: en1991.En1991Parameters | None, p_vf: float | None, silo: SiloGeometry,
                   rho_b: float, phi_i_material: float, law: WallLaw | None, bands: Bands,
-                  wall: WallFaces) -> HopperReport:
+                  wall: WallFaces, rest_K: float | None = None) -> HopperReport:
     """EN 1991-4's hopper (flat bottom) loads of the case and the hopper's means.
 
     ``en`` and ``p_vf`` (EN's p_vf at the transition) None: no EN curves, only the
-    model-consistent variant and the means."""
+    model-consistent variant and the means. ``rest_K``: a bed at rest (a filling report),
+    whose model-consistent K is lambda."""
     gamma = rho_b * GRAVITY
     offset = apex_offset_m(silo)
     model = None if _flat(silo) else _model(
-        law, phi_i_material, transition_vertical_stress(bands, silo), silo, gamma)
+        law, phi_i_material, transition_vertical_stress(bands, silo), silo, gamma, rest_K)
     loads, record = None, None
     if en is not None and p_vf is not None:
         K, mu, phi, sources = _characteristic(en, phi_i_material, p_vf)
@@ -245,5 +251,5 @@ def hopper_report(en: en1991.En1991Parameters | None, p_vf: float | None, silo: 
     mean, ratio, heights = _means(wall, model_p_ne, silo)
     return HopperReport(record, loads, model, offset,
                         _on_hopper(wall, loads, offset, "filling", drawn),
-                        _on_hopper(wall, loads, offset, "discharge", drawn), model_p_ne, mean,
-                        ratio, heights)
+                        _on_hopper(wall, loads, offset, "discharge", drawn), model_p_ne,
+                        _on_hopper(wall, model, offset, "filling", drawn), mean, ratio, heights)

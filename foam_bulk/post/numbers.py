@@ -26,6 +26,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from foam_bulk.post.loads import STATIONARY_CHANGE, SWITCH_ZONE_DIAMETERS
+from foam_bulk.post.numbers_en1991 import (
+    En1991AtTransition,
+    En1991Numbers,
+    LoadCase,
+    LoadCaseComparison,
+)
 from foam_bulk.post.numbers_hopper import En1991HopperNumbers, HopperModelNumbers
 from foam_bulk.post.record import Record, key
 
@@ -39,6 +45,7 @@ __all__ = [
     "HopperModelNumbers",
     "JanssenNumbers",
     "LoadCase",
+    "LoadCaseComparison",
     "Profiles",
     "ReportNumbers",
     "SectionProfile",
@@ -105,58 +112,19 @@ class JanssenNumbers(Record):
 
 
 @dataclass(frozen=True)
-class LoadCase(Record):
-    """K and mu of one EN 1991-4 load (Table 3.1)."""
-
-    K: float = key("-", "characteristic lateral pressure ratio")
-    mu: float = key("-", "characteristic wall friction coefficient")
-    description: str = key("", "which extremes of K and mu")
-
-
-@dataclass(frozen=True)
-class En1991AtTransition(Record):
-    """EN 1991-4's slender-silo loads at the shaft's bottom (the transition)."""
-
-    p_hf_Pa: float = key("Pa", "filling, wall normal pressure")
-    p_he_Pa: float = key("Pa", "discharge, wall normal pressure (C_h p_hf)")
-    p_wf_Pa: float = key("Pa", "filling, wall friction traction")
-    p_we_Pa: float = key("Pa", "discharge, wall friction traction (C_w p_wf)")
-    p_vf_Pa: float = key("Pa", "filling, vertical stress")
-
-
-@dataclass(frozen=True)
-class En1991Numbers(Record):
-    """EN 1991-4's parameters, load cases and loads at the transition."""
-
-    material: str | None = key("", "the Annex E solid (null: none named)")
-    wall_class: str = key("", "D1, D2 or D3")
-    K_m: float = key("-", "mean lateral pressure ratio")
-    mu_m: float = key("-", "mean wall friction coefficient")
-    a_K: float = key("-", "conversion factor of K")
-    a_mu: float = key("-", "conversion factor of mu")
-    sources: dict[str, str] = key("", "where each of K_m, mu_m, a_K, a_mu came from")
-    load_cases: dict[str, LoadCase] = key("", "wall_normal, wall_friction, vertical")
-    C_h: float = key("-", "discharge factor of the normal pressure")
-    C_w: float = key("-", "discharge factor of the wall friction")
-    unit_weight_N_m3: float = key("N/m3", "gamma = the case's rho_b g")
-    unit_weight_note: str = key("", "why gamma is the case's")
-    table_unit_weight_kN_m3: list[float] | None = key("kN/m3", "Annex E's range of gamma")
-    slenderness: str = key("", "slender, intermediate, squat or retaining (EN 1991-4 1.5)")
-    at_transition: En1991AtTransition = key("", "the loads at the shaft's bottom")
-    hopper: str = key("", "where EN 1991-4's hopper loads are (en1991_hopper)")
-
-
-@dataclass(frozen=True)
 class WallProfile(Record):
     """Per face of the side wall (shaft and hopper), ascending in height."""
 
     height_m: Array = key("m", "the face's height z above the outlet")
     radius_m: Array = key("m", "the face's distance from the axis")
     part: list[str] = key("", "shaft or hopper")
-    normal_stress_Pa: Array = key("Pa", "sigma_n = rho_b (p - n.s)")
-    shear_stress_Pa: Array = key("Pa", "tau_w = rho_b s.t (> 0: the solid drags the wall down)")
+    normal_stress_Pa: Array = key("Pa", "sigma_n = rho_b (p - n.s) (a filling report: the wall "
+                                  "condition's sigmaN)")
+    shear_stress_Pa: Array = key("Pa", "tau_w = rho_b s.t (> 0: the solid drags the wall down; "
+                                 "filling: the wall's traction on the solid, upward)")
     janssen_model_consistent_normal_Pa: Array | None = key(
-        "Pa", "model-consistent Janssen sigma in the shaft (null in the hopper)", omit_none=True)
+        "Pa", "model-consistent Janssen sigma_n in the shaft (discharge: K = 1, sigma; filling: "
+        "K = lambda, K sigma_v; null in the hopper)", omit_none=True)
     janssen_model_consistent_shear_Pa: Array | None = key(
         "Pa", "its wall shear stress c_w + k sigma", omit_none=True)
     en1991_p_hf_Pa: Array | None = key("Pa", "EN 1991-4 filling p_hf", omit_none=True)
@@ -172,6 +140,9 @@ class WallProfile(Record):
     hopper_en1991_model_p_ne_Pa: Array | None = key(
         "Pa", "p_ne with the simulated solid, wall and p_vft (en1991_hopper.model; null on "
         "shaft faces)", omit_none=True, default=None)
+    hopper_en1991_model_p_nf_Pa: Array | None = key(
+        "Pa", "a filling report: p_nf with the simulated solid, wall and p_vft "
+        "(en1991_hopper.model; null on shaft faces)", omit_none=True, default=None)
     slide_ratio: Array | None = key(
         "-", "the face's speed (friction wall: its slip; no-slip: its cell's) over its "
         "section's mean downward velocity", omit_none=True, default=None)
@@ -185,8 +156,9 @@ class SectionProfile(Record):
     depth_m: Array = key("m", "its depth below the top of the fill (silo height - z)")
     band_bottom_m: Array = key("m", "the band's lowest z")
     band_top_m: Array = key("m", "the band's highest z")
-    vertical_stress_Pa: Array = key("Pa", "volume-weighted mean of rho_b (p - 2 nu dUz/dz)")
-    pressure_Pa: Array = key("Pa", "volume-weighted mean of rho_b p")
+    vertical_stress_Pa: Array = key("Pa", "volume-weighted mean of rho_b (p - 2 nu dUz/dz) "
+                                    "(a filling report: of -sigma_zz)")
+    pressure_Pa: Array = key("Pa", "volume-weighted mean of rho_b p (filling: of p)")
     janssen_model_consistent_Pa: Array | None = key(
         "Pa", "model-consistent Janssen in the shaft (null in the hopper)", omit_none=True)
     en1991_p_vf_Pa: Array | None = key("Pa", "EN 1991-4 p_vf in the shaft", omit_none=True)
@@ -231,6 +203,8 @@ class ReportNumbers(Record, Mapping[str, Any]):
     default may be missing in a report.json of an earlier foam-bulk."""
 
     case: str = key("", "the case directory")
+    load_case: str = key("", "discharge (the flow) or filling (the silo at rest, "
+                         "bulkStressFoam)", default="discharge")
     time: float = key("iteration or s", "the written time reported on", listed=True,
                       text="s (pimpleFoam) or iterations (simpleFoam)")
     last_written_time: float | None = key(
@@ -290,10 +264,26 @@ class ReportNumbers(Record, Mapping[str, Any]):
     max_wall_shear_stress_Pa: float = _pa("largest wall shear stress anywhere")
     shaft_wall_friction_mobilised: float | None = key(
         "-", "how far the shaft's wall is from yield", listed=True, text=f"- ({_MOBILISED})")
+    max_shaft_wall_normal_stress_Pa: float | None = _pa(
+        "largest wall normal stress of the shaft (a filling report)", default=None)
+    max_shaft_wall_normal_stress_height_m: float | None = _m("its height z", default=None)
+    shaft_lateral_pressure_ratio: float | None = key(
+        "-", "a filling report: the wall normal stress over the section-mean vertical stress, "
+        "median over the shaft one diameter away from either end", listed=True, default=None)
+    janssen_filling_K: float | None = key(
+        "-", "the K of the filling's Janssen: lambda, the lambda-meter's (eq 9)", listed=True,
+        default=None)
+    janssen_filling_max_wall_normal_stress_Pa: float | None = _pa(
+        "Janssen with K = lambda, the wall's friction and adhesion, K sigma_v at the "
+        "transition", default=None)
+    discharge_to_filling_ratio: LoadCaseComparison | None = key(
+        "", "report --compare: the shaft's wall normal stress, discharge over filling, beside "
+        "EN 1991-4's C_h", omit_none=True, default=None)
     change_since_previous_write: WriteChange | None = key(
         "", "a run that did not converge: how much its loads still changed", listed=True,
         text=_CHANGE)
-    outlet: str | None = key("", "feeder (the rate is imposed, not predicted) or free (p = 0)",
+    outlet: str | None = key("", "feeder (the rate is imposed, not predicted), free (p = 0) or "
+                             "closed (a filling report: the gate is shut)",
                              default=None)
     mass_flow_rate_kg_s: float | None = key(
         "kg/s", "through the outlet, full silo (a feeder outlet: the rate it imposes)",

@@ -25,6 +25,8 @@ class HopperModelNumbers(Record):
                            "p_vft")
     mu_heff: float = key("-", "mu_h (steep), the mobilised (1 - K)/(2 tan beta) (shallow)")
     phi_i_deg: float = key("deg", "the material's angle of internal friction (eq 11)")
+    F_f: float = key("-", "filling factor p_nf/p_v (6.3.2; shallow: 6.4)")
+    n_f: float = key("-", "exponent of p_v(x) on filling")
     F_e: float = key("-", "discharge factor p_ne/p_v (6.3.3; shallow: 6.4)")
     n_e: float = key("-", "exponent of p_v(x) on discharge")
     p_vft_Pa: float = key("Pa", "the simulation's section-mean vertical stress at the "
