@@ -463,7 +463,10 @@ def test_the_words_say_what_each_number_is(paper_case: Path,
     assert f"EN 1991-4 p_vf {n.janssen_en1991_max_vertical_stress_Pa / 1e3:.4g} kPa" in lines[1]
     # a feeder outlet: the rate it imposes, beside Beverloo's free-outflow capacity
     assert n.outlet == "feeder" and n.beverloo_mass_flow_rate_kg_s is not None
-    assert lines[-1] == (f"mass flow {n.mass_flow_rate_kg_s:.4g} kg/s, imposed by the feeder "
+    flow = next(ln for ln in lines if ln.startswith("mass flow "))
+    pattern = f"flow pattern: {n.flow_pattern} flow"
+    assert n.flow_pattern in ("mass", "funnel") and any(ln.startswith(pattern) for ln in lines)
+    assert flow == (f"mass flow {n.mass_flow_rate_kg_s:.4g} kg/s, imposed by the feeder "
                          "outlet (not a prediction); Beverloo's free-outflow capacity "
                          f"{n.beverloo_mass_flow_rate_kg_s:.4g} kg/s")
     said = " ".join(n.verdict)

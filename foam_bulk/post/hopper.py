@@ -127,6 +127,8 @@ def transition_vertical_stress(bands: Bands, silo: SiloGeometry) -> float:
     profile over the D/4 above it (NaN if there is none)."""
     z_t = silo.hopper_height
     finite = np.isfinite(bands.vertical_stress_Pa)
+    if not finite.any():
+        return math.nan
     return band_mean(bands.height_m[finite], bands.vertical_stress_Pa[finite], z_t,
                      z_t + SWITCH_ZONE_DIAMETERS * silo.diameter)
 
