@@ -248,6 +248,12 @@ SPEC: dict[str, dict[str, Key]] = {
             doc="the sliding velocity above which the full friction acts (type friction; "
             "a regularisation)",
         ),
+        "normal_stress": Key(
+            "str", "", "pressure", choices=("pressure", "total"),
+            doc="the normal stress the wall's friction acts on (type friction; plug-in "
+            "normalStress): pressure, sigma_n = p (the shaft's plug: Janssen's K = 1); total, "
+            "p - 2 nu D_nn, in a converging hopper about 1.4 p (the passive state)",
+        ),
         "en1991_material": Key(
             "str", "", None,
             doc="a solid of EN 1991-4 Annex E, Table E.1 (e.g. cement, wheat), for the "
@@ -340,6 +346,23 @@ SPEC: dict[str, dict[str, Key]] = {
             "bool", "", True,
             doc="converge the coarser mesh levels first (written into CASE/sequence) and "
             "start from their solution",
+        ),
+    },
+    "load": {
+        "case": Key(
+            "str", "", "discharge", choices=("discharge", "filling"),
+            doc="EN 1991-4's load case: discharge, the steady flow (simpleFoam or pimpleFoam "
+            "with the plug-in); filling, the filled silo at rest (bulkStressFoam: a solid "
+            "with the lambda-meter's lateral ratio, the eq 10 stiffness, the cone and a "
+            "Coulomb wall; needs a friction wall and a material with lambda). [model] and "
+            "[outlet] do not apply to filling (the gate is closed); docs/filling.md",
+        ),
+        "initial_state": Key(
+            "str", "", None,
+            doc="a filling case (make-case --load-case filling, run) whose p [Pa] becomes the "
+            "discharge's initial p_e, the consolidation that filling leaves (needs [model] "
+            'state = "history"; foam-bulk run maps it with mapFields), relative to the '
+            "scene file (or absolute); default: none, p_e starts from the discharge's p",
         ),
     },
 }

@@ -42,12 +42,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--particle-size", type=float, metavar="M",
                         help="particle size [m] for Beverloo (default: the scene's "
                              "[material] particle_size)")
+    parser.add_argument("-q", "--quiet", action="store_true",
+                        help="print only errors, not the summary")
     parser.add_argument("--series", type=Path, nargs="+", metavar="CASE",
                         help="the same scene on other mesh levels (finished cases): the "
                              "switch band's Richardson extrapolation and GCI across them "
                              "(default: the case's own coarser levels in CASE/sequence)")
     parser.add_argument("--no-render", action="store_true",
                         help="leave out the pyvista rendering (plots and numbers only)")
+    parser.add_argument("--compare", type=Path, metavar="OTHER_CASE",
+                        help="a case of the other load case (filling or discharge) of the same "
+                             "silo: both in one wall-stress and one vertical-stress figure, and "
+                             "the discharge-to-filling ratio in report.json")
 
 
 def _kpa(value: float | None) -> str:
@@ -92,8 +98,35 @@ def _gci(n: ReportNumbers) -> str:
             f"{_kpa(n.switch_band_extrapolated_Pa)}")
 
 
+def _filling_headline(n: ReportNumbers) -> list[str]:
+    sn, sj = n.max_shaft_wall_normal_stress_Pa, n.janssen_filling_max_wall_normal_stress_Pa
+    ratio = sn / sj if sn is not None and sj else None
+    k = n.shaft_lateral_pressure_ratio
+    return [
+        f"load case filling (at rest); {_run_line(n)}",
+        f"shaft's largest wall normal stress {_kpa(sn)}; Janssen (K = lambda = "
+        f"{n.janssen_filling_K or math.nan:.4g}) {_kpa(sj)}; ratio "
+        + ("n/a" if ratio is None else f"{ratio:.3f}")
+        + "; lateral pressure ratio " + ("n/a" if k is None else f"{k:.4f}"),
+        f"shaft's largest vertical stress {_kpa(n.max_shaft_vertical_stress_Pa)}, Janssen "
+        f"{_kpa(n.janssen_model_consistent_max_vertical_stress_Pa)}; EN 1991-4 p_vf "
+        f"{_kpa(n.janssen_en1991_max_vertical_stress_Pa)}; largest wall normal stress "
+        f"{_kpa(n.max_wall_normal_stress_Pa)} (the hopper's corner)",
+    ]
+
+
+def _compare_headline(n: ReportNumbers) -> list[str]:
+    c = n.discharge_to_filling_ratio
+    if c is None:
+        return []
+    return [f"discharge/filling, shaft wall normal stress: {c.of_largest:.3f} (largest "
+            f"values), up to {c.largest:.3f} by height; EN 1991-4 C_h {c.C_h:g}"]
+
+
 def headline(n: ReportNumbers) -> list[str]:
     """The report's headline numbers as lines of text."""
+    if n.load_case == "filling":
+        return _filling_headline(n) + _compare_headline(n)
     ratio = n.ratio_to_janssen
     lines = [
         _run_line(n),
@@ -115,6 +148,24 @@ def headline(n: ReportNumbers) -> list[str]:
             f"{_pct(change.switch_band_mean_normal_stress_rel, '+')}: {change_label(change)}")
     if n.mass_flow_rate_kg_s is not None:
         lines.append(_flow_line(n, n.mass_flow_rate_kg_s))
+    return lines + _hopper_lines(n) + _compare_headline(n)
+
+
+def _hopper_lines(n: ReportNumbers) -> list[str]:
+    """The hopper's mean against EN 1991-4's model-consistent curve; the flow pattern."""
+    lines = []
+    ratio = n.hopper_mean_normal_ratio_to_en1991_model
+    if n.hopper_mean_normal_stress_Pa is not None:
+        lines.append(f"hopper wall mean normal stress {_kpa(n.hopper_mean_normal_stress_Pa)}"
+                     + ("" if ratio is None else f", {ratio:.3f} x EN 1991-4's discharge "
+                        "p_ne with the simulated solid, wall and p_vft"))
+    if n.flow_pattern is not None:
+        share = n.stagnant_hopper_wall_fraction
+        lim = n.jenike_mass_flow_limit_deg
+        lines.append(f"flow pattern: {n.flow_pattern} flow"
+                     + ("" if share is None else f" ({100 * share:.0f} % of the hopper wall "
+                        "stagnant)") + "; Jenike: " + (n.flow_pattern_jenike or "n/a")
+                     + ("" if lim is None else f" (mass-flow limit {lim:.1f} deg)"))
     return lines
 
 
@@ -129,7 +180,9 @@ def run(args: argparse.Namespace) -> int:
     files = write_report(args.case, options, args.output, render=not args.no_render,
                          time=args.time, latest_finite=args.latest_finite,
                          out_option="-o" if args.output is not None else "",
-                         series=args.series)
+                         compare=args.compare, series=args.series)
+    if args.quiet:
+        return 0
     print(f"report: wrote {files.directory} (report.md, report.json, "
           f"{len(files.images)} pictures)")
     for line in headline(files.report.numbers):

@@ -12,6 +12,8 @@ from pathlib import Path
 from typing import Any
 
 from foam_bulk._util import write_text_atomic
+from foam_bulk.post.compare import compare_lines, compare_report
+from foam_bulk.post.filling_read import load_case_of
 from foam_bulk.post.numbers import En1991Numbers, ReportNumbers, WriteChange
 from foam_bulk.post.output import check_directory, staged_directory
 from foam_bulk.post.plots import plot_report
@@ -152,7 +154,52 @@ def _en1991_lines(en: En1991Numbers | None) -> list[str]:
                  f"{at.p_wf_Pa * kpa:.4g} / {at.p_we_Pa * kpa:.4g} kPa |")
     lines.append(f"| vertical stress p_vf | {lc['vertical'].K:.3g} | "
                  f"{lc['vertical'].mu:.3g} | {at.p_vf_Pa * kpa:.4g} kPa |")
-    return [*lines, "", "EN 1991-4's hopper loads (section 6) are not drawn.", ""]
+    return [*lines, ""]
+
+
+def _hopper_lines(n: ReportNumbers) -> list[str]:
+    """EN 1991-4 section 6 (the hopper, a flat bottom) and the flow pattern."""
+    h, kpa = n.en1991_hopper, 1e-3
+    lines = []
+    if h is not None:
+        lines += ["## EN 1991-4: the hopper (section 6)", "",
+                  f"{h.bottom.capitalize()}" + ("" if h.bottom == "flat bottom" else
+                  f" ({'cone' if h.S == 2 else 'wedge'}, beta = {h.beta_deg:g} deg, "
+                  f"h_h = {_num(h.h_h_m, unit='m', digits=3)} apex to transition)")
+                  + f"; p_vft = C_b p_vf = {h.C_b:g} x {_num(h.p_vf_Pa, kpa, 'kPa')}.", "",
+                  "| value | EN 1991-4 (Table 3.1) | model-consistent | source (EN) |",
+                  "|---|---|---|---|"]
+        m = h.model
+        for name, en_v, m_v, src in (
+                ("K", h.K, None if m is None else m.K, h.sources.get("K", "")),
+                ("mu_h (mu_heff)", h.mu_h, None if m is None else m.mu_h,
+                 h.sources.get("mu_h", "")),
+                ("phi_i [deg]", h.phi_i_deg, None if m is None else m.phi_i_deg,
+                 h.sources.get("phi_i", "")),
+                ("F_f / F_e", None, None, ""),
+                ("p_vft [kPa]", h.p_vft_Pa * kpa, None if m is None else m.p_vft_Pa * kpa,
+                 h.sources.get("p_vf", ""))):
+            if name.startswith("F_f"):
+                lines.append(f"| F_f / F_e | {_num(h.F_f, digits=3)} / {_num(h.F_e, digits=3)}"
+                             f" | - / {_num(None if m is None else m.F_e, digits=3)} | "
+                             "6.3.2, 6.3.3 (shallow: 6.4) |")
+                continue
+            lines.append(f"| {name} | {_num(en_v, digits=3)} | {_num(m_v, digits=3)} | {src} |")
+        lines += ["", *[f"- {x}" for x in h.notes]] if h.notes else []
+        lines.append("")
+    if n.flow_pattern is not None:
+        lines += ["## Flow pattern", "",
+                  f"From the velocity field: **{n.flow_pattern} flow**, "
+                  f"{_num(n.stagnant_hopper_wall_fraction, 100, '%', 3)} of the hopper wall "
+                  "stagnant; Jenike: "
+                  + (f"mass-flow limit {_num(n.jenike_mass_flow_limit_deg, digits=3)} deg "
+                     f"(delta {_num(n.jenike_delta_deg, digits=3)} deg: "
+                     f"{n.jenike_delta_source}), " if n.jenike_mass_flow_limit_deg is not None
+                     else "") + f"{n.flow_pattern_jenike or 'not evaluated'}"
+                  + ("" if n.flow_pattern_agrees_with_jenike is None else
+                     (" (they agree)." if n.flow_pattern_agrees_with_jenike
+                      else " (they disagree).")), ""]
+    return lines
 
 
 _CAPTIONS = {
@@ -160,6 +207,8 @@ _CAPTIONS = {
     "vertical_stress.png": "Section-averaged vertical stress against height",
     "residuals.png": "Residual history of the run",
     "section.png": "Vertical stress and speed in the mirrored section",
+    "compare_wall_stress.png": "Filling and discharge: wall stresses",
+    "compare_vertical_stress.png": "Filling and discharge: vertical stress",
 }
 
 def _wall_law_text(n: ReportNumbers) -> str:
@@ -195,6 +244,8 @@ def markdown(rep: Report, images: list[Path]) -> str:
     lines += ["## Numbers", "", "| quantity | value |", "|---|---|"]
     lines += [f"| {a} | {b} |" for a, b in _number_rows(rep.numbers)] + [""]
     lines += _en1991_lines(rep.numbers.en1991)
+    lines += _hopper_lines(rep.numbers)
+    lines += compare_lines(rep.numbers)
     lines += ["## Pictures", ""]
     for img in images:
         lines += [f"![{_CAPTIONS.get(img.name, img.stem)}]({img.name})", ""]
@@ -207,25 +258,38 @@ def markdown(rep: Report, images: list[Path]) -> str:
 def write_report(case: Path | str, options: Options | None = None,
                  out_dir: Path | str | None = None, *, render: bool = True,
                  time: str | None = None, latest_finite: bool = False,
-                 out_option: str = "", series: list[Path] | None = None) -> ReportFiles:
+                 out_option: str = "", compare: Path | str | None = None,
+                 series: list[Path] | None = None) -> ReportFiles:
     """Read ``case`` (the write at ``time``, the latest finite one, else the latest) and
     write its report into ``out_dir`` (default ``CASE/report``).
 
     The report is written into a temporary directory that replaces ``out_dir`` once
     complete: a failure leaves the old report as it was, never a half-written one; the
     old directory's other files (an export) are kept. ``out_option`` names the option
-    that gave ``out_dir``, for the message if it is a file. ``series``: the same scene
-    on other meshes for the switch band's GCI (default: CASE/sequence's levels).
+    that gave ``out_dir``, for the message if it is a file. A filling case ([load] case =
+    "filling") gets its own report (:mod:`foam_bulk.post.filling_output`); ``compare``
+    names a case of the other load case, drawn beside it (:mod:`foam_bulk.post.compare`).
+    ``series``: the same scene on other meshes for the switch band's GCI (default:
+    CASE/sequence's levels).
     """
+    if load_case_of(case) == "filling":
+        from foam_bulk.post.filling_output import write_filling_report  # it builds on this
+
+        return write_filling_report(case, options, out_dir, time=time,
+                                    latest_finite=latest_finite, out_option=out_option,
+                                    compare=compare)
     check_options(options or Options())
     out = Path(out_dir) if out_dir is not None else Path(case).resolve() / "report"
     check_directory(out, out_option)
     data = read_case(case, time=time, latest_finite=latest_finite)
     rep = build_report(data, options, series)
+    other = None if compare is None else compare_report(rep, Path(compare), options)
     with staged_directory(out, out_option) as tmp:
         images = plot_report(rep, tmp)
         if render:
             images.append(render_section(rep, tmp))
+        if other is not None:
+            images += other.plot(tmp)
         save_json(rep, tmp / "report.json")
         write_text_atomic(tmp / "report.md", markdown(rep, images))
     return ReportFiles(directory=out, json=out / "report.json", markdown=out / "report.md",
