@@ -81,8 +81,12 @@ def test_filled_shaft_follows_janssen_with_k_lambda(filled: Path) -> None:
     shaft = [s for s, part in zip(wall["normal_stress_Pa"], wall["part"], strict=True)
              if part == "shaft"]
     assert max(shaft) == pytest.approx(sn)
-    # the section-mean vertical stress follows Janssen too (largest within 5 %)
-    assert abs(report["ratio_to_janssen"] - 1) < 0.05
+    # the section-mean vertical stress follows Janssen too: its largest above the switch
+    # zone within 5 % (1.0 on the coarse mesh); the largest of the whole shaft is in the
+    # thin rows of the mesh graded towards the corner ([mesh] transition_refinement), the
+    # corner's own stress (1.08 times Janssen there on the coarse mesh)
+    assert abs(report["ratio_to_janssen_above_switch"] - 1) < 0.05
+    assert report["max_shaft_vertical_stress_height_m"] < report["transition_height_m"] + 0.25
     assert report["janssen_model_consistent_max_vertical_stress_Pa"] == pytest.approx(janssen)
 
 

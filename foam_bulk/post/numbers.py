@@ -33,6 +33,7 @@ from foam_bulk.post.numbers_en1991 import (
     LoadCaseComparison,
 )
 from foam_bulk.post.numbers_hopper import En1991HopperNumbers, HopperModelNumbers
+from foam_bulk.post.numbers_series import SwitchBandSeries
 from foam_bulk.post.record import Record, key
 
 __all__ = [
@@ -84,27 +85,6 @@ class WriteChange(Record):
     stationary: bool = key("-", "every change within threshold over at least min_steps")
     threshold: float = key("-", "the largest change that counts as stationary")
     min_steps: int = key("-", "the fewest steps between the writes that can tell")
-
-
-@dataclass(frozen=True)
-class SwitchBandSeries(Record):
-    """The switch band across a refinement series: the case and the same scene on other
-    meshes (CASE/sequence, or report --series), coarse first, and Richardson on the three
-    finest that converged."""
-
-    levels: list[str] = key("", "each member's mesh level")
-    cells: list[int] = key("-", "each member's cells")
-    band_Pa: list[float] = key("Pa", "each member's switch band mean")
-    converged: list[bool] = key("-", "each member's residuals converged (only those count)")
-    cases: list[str] = key("", "each member's case directory")
-    convergence: str = key("", "monotonic, oscillatory, divergent, exact or too few levels")
-    order: float | None = key("-", "the apparent order p of the three finest")
-    extrapolated_Pa: float | None = key("Pa", "the Richardson-extrapolated band")
-    gci: float | None = key("-", "the finest level's grid convergence index (Fs = 1.25)")
-    uncertainty: float | None = key(
-        "-", "relative: the GCI, or for oscillatory convergence half the three levels' range "
-        "(Stern et al. 2001); null: divergent or too few levels")
-    note: str = key("", "what limits the estimate (an order far from 1-2, too few levels)")
 
 
 @dataclass(frozen=True)
