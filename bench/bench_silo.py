@@ -25,7 +25,9 @@ sequence included) and the switch band on every level with its GCI
 defaults and at 10 and 100 times the default eta, and prints each answer's change from
 the defaults' on the same mesh (the largest shaft stress and the wall profiles).
 
-Run: ``make bench-silo`` (about 8 minutes on 2 cores with the defaults, 25 with the local
+Run: ``make bench-silo`` (about 8 minutes on 2 cores with the defaults before the two
+refinements; with them, by the cases' times in docs/numerics/2026-12-17-switch-zone.md,
+about twice that; 25 with the local
 model; ``--levels coarse,medium`` for less, ``--levels medium,fine,xfine`` for the
 extra-fine level, about 30,000 cells, and ``fine,xfine,xxfine`` for 120,000; Richardson on
 the three finest);

@@ -144,7 +144,8 @@ def _peak_trust(n: ReportNumbers, silo: SiloGeometry) -> str:
     if per_l < PEAK_CELLS_PER_L:
         return (f" (this mesh resolves the nonlocal length l with {per_l:.2g} cells, about "
                 f"{PEAK_CELLS_PER_L:g} are needed: the peak is not converged, trust it only "
-                "as an order of magnitude)")
+                "as an order of magnitude; at a sharp corner it grows with each refinement "
+                "of the mesh, docs/numerics/2026-12-17-switch-zone.md)")
     return f" ({per_l:.2g} cells per nonlocal length l: the peak is resolved)"
 
 
