@@ -112,6 +112,21 @@ def test_the_default_grades_every_level() -> None:
         assert m.cells_zone > 0 and m.zone_ratio == 2**k
 
 
+def test_a_filling_case_has_no_series(tmp_path: Path, capsys: pytest.CaptureFixture[str]
+                                      ) -> None:
+    """report --series on a filling case is refused in one line, before anything is read."""
+    from foam_bulk.cli import main
+
+    case = tmp_path / "filled"
+    assert main(["make-case", str(PAPER), "--load-case", "filling", "-o", str(case), "-q"]) == 0
+    capsys.readouterr()
+    assert main(["report", str(case), "--no-render", "--series", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"foam-bulk report: error: --series: {case} "
+                                               "is a filling case"), err
+    assert not (case / "report").exists()
+
+
 # ----------------------------------------------------------------- the series' Richardson
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from foam_bulk._util import write_text_atomic
+from foam_bulk.errors import ReportError
 from foam_bulk.post.compare import compare_lines, compare_report
 from foam_bulk.post.filling_read import load_case_of
 from foam_bulk.post.numbers import En1991Numbers, ReportNumbers, WriteChange
@@ -273,6 +274,10 @@ def write_report(case: Path | str, options: Options | None = None,
     CASE/sequence's levels).
     """
     if load_case_of(case) == "filling":
+        if series is not None:
+            msg = (f"--series: {case} is a filling case: the switch band's refinement "
+                   "series is a discharge's (expected a discharge case)")
+            raise ReportError(msg)
         from foam_bulk.post.filling_output import write_filling_report  # it builds on this
 
         return write_filling_report(case, options, out_dir, time=time,
