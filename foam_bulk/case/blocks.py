@@ -215,15 +215,31 @@ def _hopper_section(g: SiloGeometry, c: MeshCounts) -> list[Quad]:
     z_low, z_high = g.transition_zone
     alpha = math.radians(g.hopper_half_angle_deg)
     r_low = r_wall - g.transition_tangent * math.sin(alpha)
+    zh = c.zone_height if c.cells_zone > 0 else 0.0
+    z_h = z_low - zh
+    r_h = r_low - zh * math.tan(alpha)  # the hopper wall zh below the corner (or rounding)
     quads = [
         Quad(
             "hopper",
-            ((0.0, 0.0), (r_out, 0.0), (r_low, z_low), (0.0, z_low)),
+            ((0.0, 0.0), (r_out, 0.0), (r_h, z_h), (0.0, z_h)),
             (c.cells_radial, c.cells_lower),
             (radial_ratio, lower_ratio),
             {"inner": "axis", "outer": "wall", "bottom": "outlet"},
         )
     ]
+    if zh > 0:
+        # the zones either side of the sharp corner, finest at the corner; whole rows of
+        # cells, so that the cells stay in layers (the report's section averages)
+        quads.append(Quad(
+            "hopper-zone", ((0.0, z_h), (r_h, z_h), (r_wall, z_low), (0.0, z_low)),
+            (c.cells_radial, c.cells_zone), (radial_ratio, 1.0 / c.zone_ratio),
+            {"inner": "axis", "outer": "wall"}))
+        quads.append(Quad(
+            "shaft-zone", ((0.0, z_high), (r_wall, z_high), (r_wall, z_high + zh),
+                           (0.0, z_high + zh)),
+            (c.cells_radial, c.cells_zone), (radial_ratio, c.zone_ratio),
+            {"inner": "axis", "outer": "wall"}))
+        z_high += zh
     if g.transition_tangent > 0:
         quads.append(
             Quad(

@@ -15,10 +15,13 @@ from foam_bulk.case.schema import LEVELS
 from foam_bulk.case.settings import OutletSettings, feeder_outlet_velocity
 from foam_bulk.model import janssen
 
-__all__ = ["ASPECT", "COURANT", "MIN_STEPS", "mesh_counts", "smallest_cell", "time_step"]
+__all__ = ["ASPECT", "COURANT", "MIN_STEPS", "corner_zones", "mesh_counts", "smallest_cell",
+           "time_step"]
 
 #: cell height over mean cell width in the shaft
 ASPECT = 2.0
+#: height of each graded zone either side of a sharp shaft-hopper corner, in diameters
+ZONE_DIAMETERS = 0.25
 
 
 def mesh_counts(
@@ -31,6 +34,7 @@ def mesh_counts(
     wall_grading: float,
     outlet_grading: float,
     wedge_angle_deg: float,
+    transition_refinement: int = 0,
 ) -> tuple[MeshCounts, dict[str, tuple[int, str]]]:
     """The section's cells and gradings, and each count derived here with its source.
 
@@ -50,18 +54,19 @@ def mesh_counts(
     low_h, shaft_start = (
         silo.transition_zone if not silo.flat_bottom else (flat_bottom_zone(silo),) * 2
     )
+    zone, zone_h, ratio = corner_zones(silo, transition_refinement, dz)
     shaft = cells_shaft
     if shaft is None:
-        shaft = max(2, math.ceil((silo.height - shaft_start) / dz - 1e-9))
+        shaft = max(2, math.ceil((silo.height - shaft_start - zone_h) / dz - 1e-9))
         derived["mesh.cells_shaft"] = (shaft, f"{src}: cell height {ASPECT:g} x width")
-    dz_shaft = (silo.height - shaft_start) / shaft
+    dz_shaft = (silo.height - shaft_start - zone_h) / shaft
     transition = 0
     if silo.transition_tangent > 0:
         arc = silo.transition_radius * math.radians(silo.hopper_half_angle_deg)
         transition = max(2, math.ceil(arc / dz_shaft - 1e-9))
     lower = cells_hopper
     if lower is None:
-        lower = geometric_cells(low_h, 2, outlet_grading, dz_shaft)
+        lower = geometric_cells(low_h - zone_h, 2, outlet_grading, dz_shaft)
         derived["mesh.cells_hopper"] = (
             lower, "derived: fewest graded cells whose top one is no taller than the shaft's")
     counts = MeshCounts(
@@ -73,8 +78,23 @@ def mesh_counts(
         wedge_angle_deg=wedge_angle_deg,
         thickness=silo.radius / radial,
         cells_transition=transition,
+        cells_zone=zone,
+        zone_height=zone_h,
+        zone_ratio=ratio,
     )
     return counts, derived
+
+
+def corner_zones(silo: SiloGeometry, refinement: int, dz: float) -> tuple[int, float, float]:
+    """The graded zones either side of a sharp shaft-hopper corner: cells in each, their
+    height [m] and the far cell over the corner's (2^refinement); (0, 0, 1) without a sharp
+    corner or refinement. The far cells are no taller than ``dz``, the shaft's."""
+    if refinement <= 0 or silo.transition_tangent > 0 or silo.flat_bottom:
+        return 0, 0.0, 1.0
+    low_h = silo.hopper_height
+    ratio = float(2**refinement)
+    zone_h = min(ZONE_DIAMETERS * silo.diameter, low_h / 2, (silo.height - low_h) / 2)
+    return geometric_cells(zone_h, 2, ratio, dz), zone_h, ratio
 
 
 #: Courant number of the derived pimpleFoam time step at the outlet's mean velocity

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from foam_bulk._util import write_text_atomic
+from foam_bulk.errors import ReportError
 from foam_bulk.post.compare import compare_lines, compare_report
 from foam_bulk.post.filling_read import load_case_of
 from foam_bulk.post.numbers import En1991Numbers, ReportNumbers, WriteChange
@@ -258,7 +259,8 @@ def markdown(rep: Report, images: list[Path]) -> str:
 def write_report(case: Path | str, options: Options | None = None,
                  out_dir: Path | str | None = None, *, render: bool = True,
                  time: str | None = None, latest_finite: bool = False,
-                 out_option: str = "", compare: Path | str | None = None) -> ReportFiles:
+                 out_option: str = "", compare: Path | str | None = None,
+                 series: list[Path] | None = None) -> ReportFiles:
     """Read ``case`` (the write at ``time``, the latest finite one, else the latest) and
     write its report into ``out_dir`` (default ``CASE/report``).
 
@@ -268,8 +270,14 @@ def write_report(case: Path | str, options: Options | None = None,
     that gave ``out_dir``, for the message if it is a file. A filling case ([load] case =
     "filling") gets its own report (:mod:`foam_bulk.post.filling_output`); ``compare``
     names a case of the other load case, drawn beside it (:mod:`foam_bulk.post.compare`).
+    ``series``: the same scene on other meshes for the switch band's GCI (default:
+    CASE/sequence's levels).
     """
     if load_case_of(case) == "filling":
+        if series is not None:
+            msg = (f"--series: {case} is a filling case: the switch band's refinement "
+                   "series is a discharge's (expected a discharge case)")
+            raise ReportError(msg)
         from foam_bulk.post.filling_output import write_filling_report  # it builds on this
 
         return write_filling_report(case, options, out_dir, time=time,
@@ -279,7 +287,7 @@ def write_report(case: Path | str, options: Options | None = None,
     out = Path(out_dir) if out_dir is not None else Path(case).resolve() / "report"
     check_directory(out, out_option)
     data = read_case(case, time=time, latest_finite=latest_finite)
-    rep = build_report(data, options)
+    rep = build_report(data, options, series)
     other = None if compare is None else compare_report(rep, Path(compare), options)
     with staged_directory(out, out_option) as tmp:
         images = plot_report(rep, tmp)

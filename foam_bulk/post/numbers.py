@@ -33,6 +33,7 @@ from foam_bulk.post.numbers_en1991 import (
     LoadCaseComparison,
 )
 from foam_bulk.post.numbers_hopper import En1991HopperNumbers, HopperModelNumbers
+from foam_bulk.post.numbers_series import SwitchBandSeries
 from foam_bulk.post.record import Record, key
 
 __all__ = [
@@ -49,6 +50,7 @@ __all__ = [
     "Profiles",
     "ReportNumbers",
     "SectionProfile",
+    "SwitchBandSeries",
     "WallProfile",
     "WriteChange",
 ]
@@ -259,6 +261,16 @@ class ReportNumbers(Record, Mapping[str, Any]):
     cells_per_length_scale: float | None = key(
         "-", "cells across the nonlocal length l at the wall: the switch peak converges with "
         "about 10 (null: no length l)", default=None)
+    switch_band_gci: float | None = key(
+        "-", "the switch band's discretisation uncertainty: the grid convergence index of "
+        "this mesh in its refinement series (Roache; null: no series of three converged "
+        "levels, or not monotonic)", listed=True, default=None)
+    switch_band_extrapolated_Pa: float | None = _pa(
+        "the switch band extrapolated to zero cell size from the series (Richardson)",
+        default=None)
+    switch_band_series: SwitchBandSeries | None = key(
+        "", "the refinement series: each level's band and Richardson", omit_none=True,
+        default=None)
     max_wall_normal_stress_Pa: float = _pa("largest wall normal stress anywhere")
     max_wall_normal_stress_height_m: float = _m("its height z")
     max_wall_shear_stress_Pa: float = _pa("largest wall shear stress anywhere")
