@@ -13,7 +13,7 @@ License
 #include "DruckerPragerCap.H"
 #include "addToRunTimeSelectionTable.H"
 #include "solveOrDefault.H"
-#include "scalarPredicates.H"
+#include "checkedRead.H"
 #include "fvmSup.H"
 #include "fvmLaplacian.H"
 #include "zeroGradientFvPatchFields.H"
@@ -51,79 +51,15 @@ Foam::viscosityModels::DruckerPragerCap::stateTypeNames
 });
 
 
-// * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
-
-namespace
-{
-
-//- The predicate of dictionary::getCheck for the keyword key of dict: true
-//- where the value is finite and passes test; otherwise a one-line
-//- FatalIOError naming the keyword, the value and what was expected, which
-//- the message of getCheck itself does not name
-template<class Type>
-std::function<bool(const Type&)> expect
-(
-    const Foam::dictionary& dict,
-    const Foam::word& key,
-    const std::function<bool(const Type&)>& test,
-    const std::string& expected
-)
-{
-    return [&dict, key, test, expected](const Type& value)
-    {
-        if (!std::isfinite(value) || !test(value))
-        {
-            FatalIOErrorInFunction(dict)
-                << "DruckerPragerCap: keyword " << key << " = " << value
-                << " is out of range: expected " << expected.c_str()
-                << Foam::exit(Foam::FatalIOError);
-        }
-        return true;
-    };
-}
-
-//- getCheck of a scalar, with the predicate expect
-Foam::scalar getChecked
-(
-    const Foam::dictionary& dict,
-    const Foam::word& key,
-    const Foam::predicates::scalars::unary& test,
-    const std::string& expected
-)
-{
-    return dict.getCheck<Foam::scalar>
-    (
-        key,
-        expect<Foam::scalar>(dict, key, test, expected)
-    );
-}
-
-//- getCheckOrDefault of a scalar, with the predicate expect
-Foam::scalar getCheckedOrDefault
-(
-    const Foam::dictionary& dict,
-    const Foam::word& key,
-    const Foam::scalar deflt,
-    const Foam::predicates::scalars::unary& test,
-    const std::string& expected
-)
-{
-    return dict.getCheckOrDefault<Foam::scalar>
-    (
-        key,
-        deflt,
-        expect<Foam::scalar>(dict, key, test, expected)
-    );
-}
-
-//- The test of a scalar in (0, upper]
-Foam::predicates::scalars::unary fraction(const Foam::scalar upper)
-{
-    typedef Foam::predicates::scalars test;
-    return test::andOp(test::greaterOp(0), test::lessEqOp(upper));
-}
-
-} // End anonymous namespace
+const Foam::Enum
+<
+    Foam::viscosityModels::DruckerPragerCap::rheologyType
+>
+Foam::viscosityModels::DruckerPragerCap::rheologyTypeNames
+({
+    { rheologyType::druckerPrager, "druckerPrager" },
+    { rheologyType::muI, "muI" },
+});
 
 
 // * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * * //
@@ -131,9 +67,11 @@ Foam::predicates::scalars::unary fraction(const Foam::scalar upper)
 void Foam::viscosityModels::DruckerPragerCap::readCoeffs()
 {
     coeffs_ = viscosityProperties_.optionalSubDict(typeName + "Coeffs");
+    phase_.read(coeffs_);
     readYieldCoeffs(coeffs_);
     readStateCoeffs(coeffs_);
     readFlowCoeffs(coeffs_);
+    readRheologyCoeffs(coeffs_);
 }
 
 
@@ -142,34 +80,62 @@ void Foam::viscosityModels::DruckerPragerCap::readYieldCoeffs
     const dictionary& d
 )
 {
-    typedef predicates::scalars test;
+    using namespace checkedRead;
+    if (phase_.twoPhase())
+    {
+        // The mixture's density of the phase is the bulk density
+        const scalar rho = phase_.phaseRho();
+        rhoB_ = getCheckedOrDefault(d, "rhoB", rho, above(0), "> 0");
+        if (mag(rhoB_ - rho) > 1e-12*rho)
+        {
+            FatalIOErrorInFunction(d)
+                << "DruckerPragerCap: keyword rhoB = " << rhoB_
+                << " differs from the phase's rho = " << rho
+                << ": expected the same bulk density (or rhoB left out)"
+                << exit(FatalIOError);
+        }
+    }
+    else
+    {
+        rhoB_ = getChecked(d, "rhoB", above(0), "> 0");
+    }
+    tanPhiBeta_ = getChecked(d, "tanPhiBeta", atLeast(0), ">= 0");
+    d0_ = getChecked(d, "d0", atLeast(0), ">= 0");
+    md_ = getCheckedOrDefault(d, "md", 0, atLeast(0), ">= 0");
 
-    rhoB_ = getChecked(d, "rhoB", test::greaterOp(0), "> 0");
-    tanPhiBeta_ = getChecked(d, "tanPhiBeta", test::greaterEqOp(0), ">= 0");
-    d0_ = getChecked(d, "d0", test::greaterEqOp(0), ">= 0");
-    md_ = getCheckedOrDefault(d, "md", 0, test::greaterEqOp(0), ">= 0");
-
-    state_ = stateTypeNames.get
-    (
-        d.getCheckOrDefault<word>
-        (
-            "state",
-            stateTypeNames[stateType::critical],
-            [&d](const word& name)
-            {
-                if (!stateTypeNames.found(name))
-                {
-                    FatalIOErrorInFunction(d)
-                        << "DruckerPragerCap: keyword state = " << name
-                        << " is unknown: expected one of "
-                        << stateTypeNames.sortedToc() << exit(FatalIOError);
-                }
-                return true;
-            }
-        )
-    );
-    p0_ = getCheckedOrDefault(d, "p0", 1000, test::greaterOp(0), "> 0");
+    state_ = getEnum(d, "state", stateTypeNames, stateType::critical);
+    p0_ = getCheckedOrDefault(d, "p0", 1000, above(0), "> 0");
     cap_ = d.getOrDefault<Switch>("cap", true);
+}
+
+
+void Foam::viscosityModels::DruckerPragerCap::readRheologyCoeffs
+(
+    const dictionary& d
+)
+{
+    rheology_ = checkedRead::getEnum
+    (
+        d,
+        "rheology",
+        rheologyTypeNames,
+        rheologyType::druckerPrager
+    );
+
+    // mu_s: the cone's own slope, q0 = d + sqrt(3) mu_s p at I -> 0
+    const scalar muS = tanPhiBeta_/Foam::sqrt(3.0);
+    if (rheology_ != rheologyType::muI)
+    {
+        friction_.clear();
+    }
+    else if (friction_.valid())
+    {
+        friction_->read(d, muS);
+    }
+    else
+    {
+        friction_.reset(new muIFriction(d, muS));
+    }
 }
 
 
@@ -178,24 +144,23 @@ void Foam::viscosityModels::DruckerPragerCap::readStateCoeffs
     const dictionary& d
 )
 {
-    typedef predicates::scalars test;
-
+    using namespace checkedRead;
     rhoB0_ = 0;
     rhoS_ = 0;
     Gamma_ = 0;
     if (state_ == stateType::density)
     {
-        rhoB0_ = getChecked(d, "rhoB0", test::greaterOp(0), "> 0");
-        rhoS_ = getChecked(d, "rhoS", test::greaterOp(0), "> 0");
-        Gamma_ = getChecked(d, "Gamma", test::greaterOp(0), "> 0");
+        rhoB0_ = getChecked(d, "rhoB0", above(0), "> 0");
+        rhoS_ = getChecked(d, "rhoS", above(0), "> 0");
+        Gamma_ = getChecked(d, "Gamma", above(0), "> 0");
     }
 
     R0_ = 1;
     GammaR_ = 0;
     if (capOn())
     {
-        R0_ = getChecked(d, "R0", test::greaterOp(0), "> 0");
-        GammaR_ = getCheckedOrDefault(d, "GammaR", 0, test::trueOp(), "finite");
+        R0_ = getChecked(d, "R0", above(0), "> 0");
+        GammaR_ = getCheckedOrDefault(d, "GammaR", 0, finite(), "finite");
     }
 }
 
@@ -205,13 +170,12 @@ void Foam::viscosityModels::DruckerPragerCap::readFlowCoeffs
     const dictionary& d
 )
 {
-    typedef predicates::scalars test;
-
-    eta_ = getCheckedOrDefault(d, "eta", 0, test::greaterEqOp(0), ">= 0");
-    nuMax_ = getChecked(d, "nuMax", test::greaterOp(0), "> 0");
+    using namespace checkedRead;
+    eta_ = getCheckedOrDefault(d, "eta", 0, atLeast(0), ">= 0");
+    nuMax_ = getChecked(d, "nuMax", above(0), "> 0");
     gammaDotMin_ =
-        getCheckedOrDefault(d, "gammaDotMin", 1e-6, test::greaterOp(0), "> 0");
-    pMin_ = getCheckedOrDefault(d, "pMin", 0, test::greaterEqOp(0), ">= 0");
+        getCheckedOrDefault(d, "gammaDotMin", 1e-6, above(0), "> 0");
+    pMin_ = getCheckedOrDefault(d, "pMin", 0, atLeast(0), ">= 0");
 
     nuRelax_ = getCheckedOrDefault(d, "nuRelax", 1, fraction(1), "> 0 and <= 1");
     nuRelaxMin_ = getCheckedOrDefault
@@ -230,7 +194,7 @@ void Foam::viscosityModels::DruckerPragerCap::readFlowCoeffs
     );
 
     lengthScale_ =
-        getCheckedOrDefault(d, "lengthScale", 0, test::greaterEqOp(0), ">= 0");
+        getCheckedOrDefault(d, "lengthScale", 0, atLeast(0), ">= 0");
     writeFields_ = d.getOrDefault<Switch>("writeFields", false);
     pName_ = d.getOrDefault<word>("pName", "p");
 }
@@ -248,10 +212,39 @@ bool Foam::viscosityModels::DruckerPragerCap::written(const word& name) const
 }
 
 
+Foam::autoPtr<Foam::volScalarField>
+Foam::viscosityModels::DruckerPragerCap::newWrittenField
+(
+    const word& name,
+    const dimensionSet& dims,
+    const wordList& patchTypes
+) const
+{
+    const fvMesh& mesh = U_.mesh();
+    const IOobject io
+    (
+        name,
+        U_.time().timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::AUTO_WRITE
+    );
+    const dimensionedScalar zero(dims, Zero);
+
+    if (patchTypes.empty())
+    {
+        return autoPtr<volScalarField>(new volScalarField(io, mesh, zero));
+    }
+    return autoPtr<volScalarField>
+    (
+        new volScalarField(io, mesh, zero, patchTypes)
+    );
+}
+
+
 void Foam::viscosityModels::DruckerPragerCap::makeFields()
 {
     const fvMesh& mesh = U_.mesh();
-    const word& timeName = U_.time().timeName();
 
     if (state_ == stateType::history)
     {
@@ -279,6 +272,16 @@ void Foam::viscosityModels::DruckerPragerCap::makeFields()
         );
     }
 
+    if (!phase_.correctsPressure() || !writeFields_)
+    {
+        pEff_.clear();
+    }
+    if (!friction_.valid() || !writeFields_)
+    {
+        inertialNumber_.clear();
+        muI_.clear();
+    }
+
     if (!writeFields_)
     {
         return;
@@ -300,59 +303,24 @@ void Foam::viscosityModels::DruckerPragerCap::makeFields()
                 types[patchi] = patchType;
             }
         }
-        pe_.reset
-        (
-            new volScalarField
-            (
-                IOobject
-                (
-                    "pe",
-                    timeName,
-                    mesh,
-                    IOobject::NO_READ,
-                    IOobject::AUTO_WRITE
-                ),
-                mesh,
-                dimensionedScalar(dimPressure, Zero),
-                types
-            )
-        );
+        pe_ = newWrittenField("pe", dimPressure, types);
     }
 
     if (!q0_.valid())
     {
-        q0_.reset
-        (
-            new volScalarField
-            (
-                IOobject
-                (
-                    "q0",
-                    timeName,
-                    mesh,
-                    IOobject::NO_READ,
-                    IOobject::AUTO_WRITE
-                ),
-                mesh,
-                dimensionedScalar(dimPressure, Zero)
-            )
-        );
-        yielded_.reset
-        (
-            new volScalarField
-            (
-                IOobject
-                (
-                    "yielded",
-                    timeName,
-                    mesh,
-                    IOobject::NO_READ,
-                    IOobject::AUTO_WRITE
-                ),
-                mesh,
-                dimensionedScalar(dimless, Zero)
-            )
-        );
+        q0_ = newWrittenField("q0", dimPressure);
+        yielded_ = newWrittenField("yielded", dimless);
+    }
+
+    if (phase_.correctsPressure() && !pEff_.valid())
+    {
+        pEff_ = newWrittenField("pEff", dimPressure);
+    }
+
+    if (friction_.valid() && !inertialNumber_.valid())
+    {
+        inertialNumber_ = newWrittenField("inertialNumber", dimless);
+        muI_ = newWrittenField("muI", dimless);
     }
 }
 
@@ -375,28 +343,34 @@ Foam::viscosityModels::DruckerPragerCap::pressurePa() const
 
     const volScalarField& p = mesh.lookupObject<volScalarField>(pName_);
 
+    tmp<volScalarField> tpPa;
     if (p.dimensions() == dimPressure)
     {
-        return tmp<volScalarField>(new volScalarField("pPa", p));
+        tpPa = tmp<volScalarField>(new volScalarField("pPa", p));
     }
-    if (p.dimensions() == dimPressure/dimDensity)
+    else if (p.dimensions() == dimPressure/dimDensity)
     {
         // Kinematic pressure (simpleFoam, pimpleFoam): p [Pa] = rhoB * p
-        return volScalarField::New
+        tpPa = volScalarField::New
         (
             "pPa",
             dimensionedScalar("rhoB", dimDensity, rhoB_)*p
         );
     }
+    else
+    {
+        FatalErrorInFunction
+            << "DruckerPragerCap: pressure field " << pName_
+            << " has dimensions " << p.dimensions()
+            << ": expected " << dimPressure << " (Pa) or "
+            << dimPressure/dimDensity << " (kinematic)"
+            << exit(FatalError);
+    }
 
-    FatalErrorInFunction
-        << "DruckerPragerCap: pressure field " << pName_
-        << " has dimensions " << p.dimensions()
-        << ": expected " << dimPressure << " (Pa) or "
-        << dimPressure/dimDensity << " (kinematic)"
-        << exit(FatalError);
+    // In a mixture with air: the effective pressure, without the air's
+    phase_.effectivePressure(tpPa.ref());
 
-    return nullptr;
+    return tpPa;
 }
 
 
@@ -440,10 +414,16 @@ Foam::tmp<Foam::volScalarField>
 Foam::viscosityModels::DruckerPragerCap::calcQ0
 (
     const volScalarField& pPa,
-    const volScalarField& pe
+    const volScalarField& pe,
+    const volScalarField& gammaDot
 ) const
 {
-    auto values = [this](const scalarField& p, const scalarField& pE)
+    auto values = [this]
+    (
+        const scalarField& p,
+        const scalarField& pE,
+        const scalarField& g
+    )
     {
         tmp<scalarField> tq(new scalarField(p.size(), Zero));
         scalarField& q = tq.ref();
@@ -453,10 +433,16 @@ Foam::viscosityModels::DruckerPragerCap::calcQ0
             // eq 6: equivalent cohesion hardens with p_e
             const scalar d = d0_ + md_*pE[i];
 
+            // The cone's slope: tan(phi_beta) (eq 3), or sqrt(3) mu(I) in
+            // the rheology muI (Jop et al. 2006, Barker & Gray 2017)
+            const scalar slope = friction_.valid()
+              ? Foam::sqrt(3.0)*friction_->mu(friction_->I(g[i], p[i]))
+              : tanPhiBeta_;
+
             if (!cap_ || p[i] <= pE[i])
             {
                 // eq 3: the cone; never negative (tension leaves at most d)
-                q[i] = max(d + p[i]*tanPhiBeta_, scalar(0));
+                q[i] = max(d + p[i]*slope, scalar(0));
             }
             else
             {
@@ -467,8 +453,8 @@ Foam::viscosityModels::DruckerPragerCap::calcQ0
                     1e-12
                 );
                 // eq 4: the ellipse from the top of the cone at p_e down to
-                // q0 = 0 at p = p_e + R (d + p_e tan phi_beta); 0 beyond
-                const scalar qe = max(d + pE[i]*tanPhiBeta_, scalar(0));
+                // q0 = 0 at p = p_e + R (d + p_e slope); 0 beyond
+                const scalar qe = max(d + pE[i]*slope, scalar(0));
                 const scalar radicand = sqr(R*qe) - sqr(p[i] - pE[i]);
                 q[i] = radicand > 0 ? Foam::sqrt(radicand)/R : 0;
             }
@@ -484,7 +470,12 @@ Foam::viscosityModels::DruckerPragerCap::calcQ0
     );
     volScalarField& q0 = tq0.ref();
 
-    q0.primitiveFieldRef() = values(pPa.primitiveField(), pe.primitiveField());
+    q0.primitiveFieldRef() = values
+    (
+        pPa.primitiveField(),
+        pe.primitiveField(),
+        gammaDot.primitiveField()
+    );
 
     volScalarField::Boundary& q0Bf = q0.boundaryFieldRef();
     forAll(q0Bf, patchi)
@@ -492,8 +483,15 @@ Foam::viscosityModels::DruckerPragerCap::calcQ0
         q0Bf[patchi] = values
         (
             pPa.boundaryField()[patchi],
-            pe.boundaryField()[patchi]
+            pe.boundaryField()[patchi],
+            gammaDot.boundaryField()[patchi]
         );
+    }
+
+    if (phase_.weighted())
+    {
+        // The yield stress only where there is powder (powderPhase)
+        q0 *= phase_.yieldFraction();
     }
 
     return tq0;
@@ -566,21 +564,23 @@ Foam::viscosityModels::DruckerPragerCap::calcNu()
 
     const tmp<volScalarField> tpe = peField(pPa);
 
-    const tmp<volScalarField> tq0 = calcQ0(pPa, tpe());
+    // The strain rate of eq 2 with its floor
+    const volScalarField gammaDotFloored
+    (
+        max
+        (
+            gammaDot(),
+            dimensionedScalar("gammaDotMin", dimless/dimTime, gammaDotMin_)
+        )
+    );
+
+    const tmp<volScalarField> tq0 = calcQ0(pPa, tpe(), gammaDotFloored);
 
     // eq 2 with the strain-rate floor: nu = (q0/(sqrt(3) gammaDot) + eta)/rhoB
     const volScalarField nuPlastic
     (
         (
-            tq0()
-           /(
-                Foam::sqrt(3.0)
-               *max
-                (
-                    gammaDot(),
-                    dimensionedScalar("gammaDotMin", dimless/dimTime, gammaDotMin_)
-                )
-            )
+            tq0()/(Foam::sqrt(3.0)*gammaDotFloored)
           + dimensionedScalar("eta", dimPressure*dimTime, eta_)
         )
        /dimensionedScalar("rhoB", dimDensity, rhoB_)
@@ -590,15 +590,42 @@ Foam::viscosityModels::DruckerPragerCap::calcNu()
 
     if (writeFields_)
     {
-        q0_.ref() = tq0();
+        writtenFields(pPa, tq0(), tpe(), gammaDotFloored);
         yielded_.ref() = pos0(nuMax - nuPlastic);
-        if (pe_.valid())
-        {
-            pe_.ref() = tpe();
-        }
     }
 
     return volScalarField::New("nuNew", min(nuMax, nuPlastic));
+}
+
+
+void Foam::viscosityModels::DruckerPragerCap::writtenFields
+(
+    const volScalarField& pPa,
+    const volScalarField& q0,
+    const volScalarField& pe,
+    const volScalarField& gammaDot
+)
+{
+    q0_.ref() = q0;
+    if (pe_.valid())
+    {
+        pe_.ref() = pe;
+    }
+    if (pEff_.valid())
+    {
+        pEff_.ref() = pPa;
+    }
+    if (inertialNumber_.valid())
+    {
+        // I and mu(I) of the cells (the boundary values are not written)
+        scalarField& I = inertialNumber_.ref().primitiveFieldRef();
+        scalarField& mu = muI_.ref().primitiveFieldRef();
+        forAll(I, i)
+        {
+            I[i] = friction_->I(gammaDot[i], pPa[i]);
+            mu[i] = friction_->mu(I[i]);
+        }
+    }
 }
 
 
@@ -613,6 +640,7 @@ Foam::viscosityModels::DruckerPragerCap::DruckerPragerCap
 )
 :
     viscosityModel(name, viscosityProperties, U, phi),
+    phase_(U.mesh(), viscosityProperties),
     coeffs_(),
     rhoB_(1),
     tanPhiBeta_(0),
@@ -636,6 +664,8 @@ Foam::viscosityModels::DruckerPragerCap::DruckerPragerCap
     lengthScale_(0),
     writeFields_(false),
     pName_("p"),
+    rheology_(rheologyType::druckerPrager),
+    friction_(),
     nu_
     (
         IOobject
@@ -653,7 +683,10 @@ Foam::viscosityModels::DruckerPragerCap::DruckerPragerCap
     relaxation_(),
     pe_(),
     q0_(),
-    yielded_()
+    yielded_(),
+    pEff_(),
+    inertialNumber_(),
+    muI_()
 {
     readCoeffs();
     makeFields();
@@ -671,6 +704,22 @@ Foam::viscosityModels::DruckerPragerCap::DruckerPragerCap
         << ", rhoB " << rhoB_ << " kg/m3, tanPhiBeta " << tanPhiBeta_
         << ", d0 " << d0_ << " Pa, md " << md_
         << ", nuMax " << nuMax_ << " m2/s" << endl;
+    if (friction_.valid())
+    {
+        Info<< "DruckerPragerCap: rheology muI, mu_s "
+            << tanPhiBeta_/Foam::sqrt(3.0) << ", regularisation "
+            << muIFriction::regularisationTypeNames
+               [
+                   friction_->regularisation()
+               ]
+            << ", I_1 " << friction_->I1() << ", alphaReg "
+            << friction_->alphaReg() << ", A_- " << friction_->A() << endl;
+    }
+    if (phase_.twoPhase())
+    {
+        Info<< "DruckerPragerCap: phase " << viscosityProperties.dictName()
+            << " of a mixture" << endl;
+    }
 }
 
 

@@ -69,6 +69,26 @@ Description
     Whether p is kinematic (simpleFoam, pimpleFoam) or in Pa (interFoam) is
     detected from the dimensions of the pressure field.
 
+    Rheology (keyword rheology, not in the paper):
+    - druckerPrager (default): the cone's slope is tan(phi_beta), rate
+      independent, as above.
+    - muI: the slope grows with the inertial number
+      \f$ I = \dot\gamma d_p/\sqrt{p/\rho_s} \f$ as the mu(I) law of
+      Jop, Forterre & Pouliquen (Nature 441, 2006) from the material's own
+      \f$ \mu_s = \tan\varphi_\beta/\sqrt{3} \f$,
+      \f[ q_0 = d + \sqrt{3}\,\mu(I)\, p, \quad
+           \mu(I) = \mu_s + \frac{\Delta\mu}{I_0/I + 1} \f]
+      (the cap's top, d + sqrt(3) mu(I) p_e, likewise), optionally with the
+      partial regularisation of Barker & Gray (J. Fluid Mech. 828, 2017)
+      below the inertial number where mu(I) becomes ill posed: see
+      muIFriction. The strain rate of I is that of eq 2, with its floor.
+
+    As the powder phase of interFoam (phases (powder air) in
+    transportProperties, these coefficients in the powder's sub-dictionary)
+    the yield stress takes the effective pressure, p less the air's
+    hydrostatic pressure, and only the powder's volume fraction of the cell
+    (in full above alphaYield): see powderPhase. rhoB is then the phase's rho.
+
     Optionally (lengthScale l > 0, not in the paper) the strain rate in nu is
     a nonlocal one: the local strain rate smoothed over the length l by a
     Helmholtz equation with zero-gradient walls,
@@ -84,13 +104,13 @@ Usage
     In constant/transportProperties:
     \table
         Property     | Description                             | Required | Default
-        rhoB         | bulk density [kg/m3], > 0               | yes      |
+        rhoB         | bulk density [kg/m3], > 0    | yes (a mixture: no) | a mixture: the phase's rho
         tanPhiBeta   | cone slope tan(phi_beta) [-], >= 0, eq 3 | yes     |
         d0           | cohesion at p_e = 0 [Pa], >= 0, eq 6    | yes      |
         md           | cohesion hardening [-], >= 0, eq 6      | no       | 0
         state        | critical, density or history            | no       | critical
         rhoB0        | bulk density at p0 [kg/m3], > 0, eq 5   | density  |
-        rhoS         | particle density [kg/m3], > 0, eq 5     | density  |
+        rhoS         | particle density [kg/m3], > 0, eq 5     | density, muI |
         Gamma        | compressibility [-], > 0, eq 5          | density  |
         p0           | reference pressure [Pa], > 0, eqs 5, 7  | no       | 1000
         cap          | use the cap (eq 4)                      | no       | yes
@@ -104,13 +124,27 @@ Usage
         nuRelaxMin   | least adaptive factor, (0, nuRelax]     | no       | nuRelax
         nuRelaxStall | stalled corrections before the adaptive relaxation starts, an integer >= 0 | no | 200
         lengthScale  | strain-rate smoothing length [m], >= 0  | no       | 0
-        writeFields  | write q0, pe and yielded                | no       | no
+        writeFields  | write q0, pe, yielded; pEff (a mixture); inertialNumber, muI (muI) | no | no
         pName        | name of the pressure field              | no       | p
+        rheology     | druckerPrager or muI                    | no       | druckerPrager
+        particleSize | particle size d_p [m], > 0              | muI      |
+        muDelta      | mu(I) increase Delta mu [-], >= 0       | no       | 0.28
+        I0           | mu(I) scale I_0 [-], > 0                | no       | 0.4
+        regularisation | none or BarkerGray (muI)              | no       | none
+        alphaReg     | Barker & Gray's alpha, (0, alpha_1]     | no       | alpha_1
+        alphaName    | the powder's volume fraction, or none   | no       | alpha.PHASE in a mixture, else none
+        alphaYield   | full yield stress from this alpha up, [0, 1] | no  | 0.1
+        rhoAmbient   | the air's density [kg/m3], >= 0         | no       | the other phase's rho in a mixture, else 0
+        pAmbient     | the air's pressure at hRef [Pa]         | no       | 0
     \endtable
     density: required in the state density, else ignored; cap on: required
     where cap is yes and the state is density or history, else ignored (as
-    GammaR). A value out of range stops at read time with a one-line
-    FatalIOError naming the keyword, the value and the range.
+    GammaR); muI: required in the rheology muI, where muDelta, I0 and
+    regularisation are read (alphaReg with BarkerGray only); alpha_1 is the
+    largest alpha at which the regularised branch is well posed, the one
+    whose slope is continuous (muIFriction). A value out of range stops at
+    read time with a one-line FatalIOError naming the keyword, the value and
+    the range.
 
     Example:
     \verbatim
@@ -139,12 +173,44 @@ Usage
     The wall condition bulkFrictionWall (0/U) takes rhoB from these
     coefficients.
 
+    The powder phase of interFoam (constant/transportProperties):
+    \verbatim
+    phases (powder air);
+
+    powder
+    {
+        transportModel  DruckerPragerCap;
+        DruckerPragerCapCoeffs
+        {
+            rheology     muI;
+            tanPhiBeta   0.8777;
+            d0           0;
+            cap          no;
+            particleSize 1e-3;
+            rhoS         2650;
+            nuMax        1;
+        }
+        rho             1550;
+    }
+
+    air
+    {
+        transportModel  Newtonian;
+        nu              1.5e-05;
+        rho             1.2;
+    }
+
+    sigma           0;
+    \endverbatim
+
 SourceFiles
     DruckerPragerCap.C
 
 See also
     Foam::peHistory
     Foam::nuRelaxation
+    Foam::muIFriction
+    Foam::powderPhase
     Foam::bulkFrictionWallFvPatchVectorField
 
 \*---------------------------------------------------------------------------*/
@@ -158,6 +224,8 @@ See also
 #include "Enum.H"
 #include "peHistory.H"
 #include "nuRelaxation.H"
+#include "muIFriction.H"
+#include "powderPhase.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -182,10 +250,19 @@ public:
     //- Names of the states
     static const Enum<stateType> stateTypeNames;
 
+    //- The friction of the cone: rate-independent or mu(I)
+    enum class rheologyType { druckerPrager, muI };
+
+    //- Names of the rheologies
+    static const Enum<rheologyType> rheologyTypeNames;
+
 
 private:
 
     // Private data
+
+        //- The model as the powder phase of a mixture with air (interFoam)
+        powderPhase phase_;
 
         //- The coefficients sub-dictionary
         dictionary coeffs_;
@@ -257,6 +334,12 @@ private:
         //- Name of the pressure field
         word pName_;
 
+        //- The friction of the cone
+        rheologyType rheology_;
+
+        //- mu(I) and its regularisation (rheology muI)
+        autoPtr<muIFriction> friction_;
+
         //- Kinematic viscosity
         volScalarField nu_;
 
@@ -276,6 +359,13 @@ private:
         //- 1 where the material yields (nu below nuMax), else 0 (writeFields)
         autoPtr<volScalarField> yielded_;
 
+        //- Effective pressure [Pa] (writeFields, in a mixture with air)
+        autoPtr<volScalarField> pEff_;
+
+        //- Inertial number I and friction mu(I) (writeFields, rheology muI)
+        autoPtr<volScalarField> inertialNumber_;
+        autoPtr<volScalarField> muI_;
+
 
     // Private Member Functions
 
@@ -293,23 +383,30 @@ private:
         //- the output switches
         void readFlowCoeffs(const dictionary& d);
 
+        //- Read and check the rheology and, for muI, its friction law
+        void readRheologyCoeffs(const dictionary& d);
+
         //- The cap (eq 4) can be reached: cap yes, and p_e is not p
         bool capOn() const
         {
             return cap_ && state_ != stateType::critical;
         }
 
-        //- Pressure in Pa, or zero if the pressure field does not exist yet
+        //- Pressure in Pa, or zero if the pressure field does not exist yet;
+        //- in a mixture with air the effective pressure (powderPhase)
         tmp<volScalarField> pressurePa() const;
 
         //- p_e [Pa]: the history's, or that of the states critical and density
         tmp<volScalarField> peField(const volScalarField& pPa) const;
 
-        //- q0 from the cone (eqs 3, 6) and the cap (eqs 4, 7) [Pa]
+        //- q0 from the cone (eqs 3, 6) and the cap (eqs 4, 7) [Pa], the
+        //- cone's slope sqrt(3) mu(I) at the floored strain rate gammaDot in
+        //- the rheology muI; weighted by the yield fraction in a mixture
         tmp<volScalarField> calcQ0
         (
             const volScalarField& pPa,
-            const volScalarField& pe
+            const volScalarField& pe,
+            const volScalarField& gammaDot
         ) const;
 
         //- The strain rate of eq 2 [1/s]: local, or the larger of it and its
@@ -318,6 +415,24 @@ private:
 
         //- The unrelaxed viscosity; updates the written fields
         tmp<volScalarField> calcNu();
+
+        //- Update the written q0, pe, pEff, inertialNumber and muI
+        void writtenFields
+        (
+            const volScalarField& pPa,
+            const volScalarField& q0,
+            const volScalarField& pe,
+            const volScalarField& gammaDot
+        );
+
+        //- A written field of the model, zero, of the given patch types
+        //- (calculated where empty)
+        autoPtr<volScalarField> newWrittenField
+        (
+            const word& name,
+            const dimensionSet& dims,
+            const wordList& patchTypes = wordList()
+        ) const;
 
         //- Allocate the history, the relaxation and the written fields
         void makeFields();
