@@ -1,7 +1,7 @@
 """Verification of the plug-in as the powder phase of interFoam, and the column collapse.
 
 The case cases/verification/column-collapse (interFoam, powder and air, axisymmetric
-wedge) is sized by its helper column.py. Three checks, each a real interFoam run of a
+wedge) is sized by its helper column.py. The checks, each a real interFoam run of a
 few hundred cells:
 
 - a flat powder layer at rest under heavy air with the atmosphere at 1e5 Pa: the
@@ -14,7 +14,8 @@ few hundred cells:
   Mech. 508, 2004) on this coarse mesh (10 cells per r0), its volume kept, and mu(I)'s
   runout shorter than the rate-independent model's (mu(I) >= mu_s);
 - a short column of the cohesive example powder, below the critical height of a vertical
-  cut, stands.
+  cut, stands;
+- a rhoB other than the phase's rho stops at read time.
 """
 
 from __future__ import annotations
@@ -105,9 +106,10 @@ def _collapse(tmp_path: Path, name: str, aspect: float, cells: int,
 def test_sand_column_collapses_to_rest_within_a_band_of_lube(tmp_path: Path) -> None:
     """a = 1, 10 cells per r0 (480 cells), both rheologies. Measured on this mesh: mu(I)
     0.71 of Lube's runout, the rate-independent model 0.75; 20 and 40 cells per r0 give
-    mu(I) 0.85 and 0.91 (the coarse front is short, docs/two-phase.md). The band: 0.6 to 0.85 of Lube. The volume is kept to 3e-3
-    (a film of alpha < 0.1 that reaches the outer wall is carried up by the air and out
-    of the atmosphere: 1.3e-3 here, 5e-6 on 20 cells per r0)."""
+    mu(I) 0.85 and 0.91 (the coarse front is short, docs/two-phase.md). The band: 0.6 to
+    0.85 of Lube. The volume is kept to 3e-3 (a film of alpha < 0.1 that reaches the outer
+    wall is carried up by the air and out of the atmosphere: 1.3e-3 here, 5e-6 on 20
+    cells per r0)."""
     mui = _collapse(tmp_path, "muI", 1.0, 10, {"rheology": "muI"})
     assert mui["run"]["at_rest"], mui["run"]
     assert mui["run"]["end_time"] < 1.2
@@ -136,3 +138,14 @@ def test_cohesive_column_below_the_critical_height_stands(tmp_path: Path) -> Non
     result = _collapse(tmp_path, "cohesive", 2.0, 10, coeffs, end_time=0.5, rho=480.0)
     assert result["runout_m"] - 0.05 < 0.005, result
     assert result["height_m"] > 0.095
+
+
+@pytest.mark.openfoam
+def test_rhob_other_than_the_phase_rho_stops_at_read_time(tmp_path: Path) -> None:
+    """The mixture weighs the powder with its phase's rho: a different rhoB is an error."""
+    geom = column.geometry(1.0, 4)
+    case = column.write_case(tmp_path / "rho", geom, {"rhoB": 1000.0}, end_time=0.01)
+    column._run(case, "blockMesh")
+    with pytest.raises(RuntimeError, match="keyword rhoB = 1000 differs from the phase's "
+                                           "rho = 1550"):
+        column._run(case, "interFoam")

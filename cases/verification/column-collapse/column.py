@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import resource
 import shutil
 import subprocess
 import time
@@ -150,9 +151,11 @@ def kinetic_energy(case: Path) -> np.ndarray:
 
 @dataclass
 class RunResult:
-    """How a run went: wall time [s], the time it ended at [s], whether it came to rest."""
+    """How a run went: wall and CPU time of interFoam [s], the time it ended at [s],
+    whether it came to rest."""
 
     wall_time: float
+    cpu_time: float
     end_time: float
     at_rest: bool
     peak_ke: float
@@ -169,6 +172,7 @@ def run(case: Path, ke_ratio: float = 1e-3, poll: float = 0.5) -> RunResult:
     _run(case, "blockMesh")
     _run(case, "setFields")
     log = (case / "log.interFoam").open("w")
+    cpu = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.monotonic()
     proc = subprocess.Popen(["interFoam"], cwd=case, env=run_env(), stdout=log,
                             stderr=subprocess.STDOUT, text=True)
@@ -189,6 +193,8 @@ def run(case: Path, ke_ratio: float = 1e-3, poll: float = 0.5) -> RunResult:
             _stop_now(case)
             stopped = time.monotonic()
     wall = time.monotonic() - start
+    used = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu_time = used.ru_utime + used.ru_stime - cpu.ru_utime - cpu.ru_stime
     log.close()
     out = (case / "log.interFoam").read_text()
     if proc.returncode != 0 or "FOAM FATAL" in out:
@@ -198,8 +204,9 @@ def run(case: Path, ke_ratio: float = 1e-3, poll: float = 0.5) -> RunResult:
     peak_ke = float(ke[:, 1].max())
     return RunResult(
         wall_time=wall,
+        cpu_time=cpu_time,
         end_time=float(ke[-1, 0]),
-        at_rest=bool(ke[-1, 1] < ke_ratio * peak_ke),
+        at_rest=bool(ke[-1, 1] < (ke_ratio or 1e-3) * peak_ke),
         peak_ke=peak_ke,
         final_ke=float(ke[-1, 1]),
         steps=len(ke),
@@ -266,6 +273,28 @@ def deposit(case: Path, geom: Geometry, time_name: str) -> Deposit:
     )
 
 
+def interface(case: Path, geom: Geometry, time_name: str, rho_powder: float) -> dict[str, float]:
+    """How sharp and how soft the powder's surface is at ``time_name``: the cells of
+    0.05 < alpha < 0.95, the largest mixture viscosity alpha rho1 nu1 + (1 - alpha) rho2 nu2
+    [Pa s] in the cells of 1e-3 < alpha < 0.1 (the skin; the air's own is 1.8e-5) and the
+    fastest air (alpha < 0.01) [m/s]."""
+    alpha = alpha_grid(case, geom, time_name).ravel()
+    nu1 = np.asarray(FoamFieldFile(case / time_name / "nu1").internal_field, dtype=float)
+    nu1 = np.broadcast_to(nu1, alpha.shape)
+    u = np.asarray(FoamFieldFile(case / time_name / "U").internal_field, dtype=float)
+    speed = np.linalg.norm(u.reshape(-1, 3), axis=1) if u.size > 3 else np.zeros(alpha.size)
+    transport = FoamFile(case / "constant" / "transportProperties")
+    rho_air, nu_air = float(transport["air", "rho"]), float(transport["air", "nu"])
+    mu = alpha * rho_powder * nu1 + (1 - alpha) * rho_air * nu_air
+    skin = (alpha > 1e-3) & (alpha < 0.1)
+    air = alpha < 0.01
+    return {
+        "interface_cells": int(((alpha > 0.05) & (alpha < 0.95)).sum()),
+        "skin_viscosity": float(mu[skin].max()) if skin.any() else 0.0,
+        "air_speed": float(speed[air].max()) if air.any() else 0.0,
+    }
+
+
 def collapse(
     dest: Path,
     aspect: float,
@@ -280,7 +309,8 @@ def collapse(
     geom = geometry(aspect, cells)
     case = write_case(dest, geom, coeffs, end_time, rho_powder=rho_powder, numerics=numerics)
     result = run(case, ke_ratio)
-    final = deposit(case, geom, written_times(case)[-1])
+    last = written_times(case)[-1]
+    final = deposit(case, geom, last)
     initial = deposit(case, geom, "0")
     lube = lube_runout(aspect)
     return {
@@ -299,6 +329,7 @@ def collapse(
         "volume_change": final.volume / initial.volume - 1,
         "runout_m": final.runout,
         "height_m": final.height,
+        "interface": interface(case, geom, last, rho_powder),
     }
 
 
@@ -319,6 +350,9 @@ def main() -> None:
     parser.add_argument("--rho", type=float, default=1550.0, help="bulk density [kg/m3]")
     parser.add_argument("--max-co", type=float, help="maxCo and maxAlphaCo")
     parser.add_argument("--outer", type=int, help="PIMPLE nOuterCorrectors")
+    parser.add_argument("--ke-ratio", type=float, default=1e-3,
+                        help="stop once the kinetic energy is below this share of its peak"
+                        " (0: run to the end time)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="a DruckerPragerCapCoeffs entry")
     args = parser.parse_args()
@@ -332,7 +366,7 @@ def main() -> None:
     if args.outer is not None:
         numerics["outer"] = args.outer
     result = collapse(args.dest, args.aspect, args.cells, coeffs, args.end_time,
-                      rho_powder=args.rho, numerics=numerics)
+                      ke_ratio=args.ke_ratio, rho_powder=args.rho, numerics=numerics)
     print(json.dumps(result, indent=2))
 
 

@@ -52,10 +52,20 @@ def matrix() -> dict[str, dict[str, Any]]:
                                 "numerics": {"maxCo": 0.25}}
     runs["a2-c20-muI-harmonic"] = {"aspect": 2.0, "cells": 20, "coeffs": MUI,
                                    "numerics": {"harmonic": True}}
-    for aspect in (2.0, 4.0, 6.0, 8.0):
+    for aspect in (2.0, 3.0, 4.0, 6.0, 8.0):
         runs[f"a{aspect:g}-c10-cohesive"] = {"aspect": aspect, "cells": 10,
                                              "coeffs": COHESIVE, "rho_powder": 480.0,
-                                             "end_time": 1.5}
+                                             "end_time": 3.0}
+    for label, a_y in (("aY0", 0.0), ("aY05", 0.5)):
+        runs[f"a8-c10-cohesive-{label}"] = {"aspect": 8.0, "cells": 10,
+                                            "coeffs": {**COHESIVE, "alphaYield": a_y},
+                                            "rho_powder": 480.0, "end_time": 3.0}
+    for label, a_y in (("aY0", 0.0), ("aY05", 0.5)):
+        runs[f"a1-c20-muI-{label}"] = {"aspect": 1.0, "cells": 20,
+                                       "coeffs": {**MUI, "alphaYield": a_y}}
+    for label, coeffs in (("muI", MUI), ("BG", BG)):
+        runs[f"a1-c20-{label}-2s"] = {"aspect": 1.0, "cells": 20, "coeffs": coeffs,
+                                      "ke_ratio": 0.0, "end_time": 2.0}
     pair(4.0, 20)
     pair(8.0, 10)
     pair(2.0, 40)
@@ -75,11 +85,12 @@ def run_matrix(out: Path, only: list[str]) -> None:
 
 def _row(name: str, r: dict[str, Any]) -> str:
     run = r["run"]
+    cpu = f"{run['cpu_time']:.0f}" if "cpu_time" in run else "-"
     return (
         f"| {name} | {r['aspect']:g} | {r['cells_per_r0']} ({r['cells']}) "
         f"| {r['runout_ratio']:.3f} | {r['lube_ratio']:.3f} | {r['runout_vs_lube']:.2f} "
         f"| {r['height_ratio']:.3f} | {run['end_time']:.3f} "
-        f"| {'yes' if run['at_rest'] else 'no'} | {run['wall_time']:.0f} "
+        f"| {'yes' if run['at_rest'] else 'no'} | {run['wall_time']:.0f} | {cpu} "
         f"| {r['volume_change']:.1e} |"
     )
 
@@ -87,8 +98,8 @@ def _row(name: str, r: dict[str, Any]) -> str:
 def table(out: Path) -> str:
     lines = [
         "| run | a | cells per r0 (cells) | (r_inf - r0)/r0 | Lube | ratio | h_inf/r0 "
-        "| t end [s] | at rest | wall [s] | volume change |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| t end [s] | at rest | wall [s] | CPU [s] | volume change |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name in matrix():
         path = out / f"{name}.json"
@@ -107,16 +118,21 @@ def profiles(out: Path, names: list[str], png: Path, times: list[float]) -> None
         written = column.written_times(case)
         chosen = [min(written, key=lambda t, w=w: abs(float(t) - w)) for w in times]
         chosen = sorted(set([*chosen, written[-1]]), key=float)
-        x = (np.arange(geom.nx) + 0.5) * geom.dx / geom.r0
-        z = (np.arange(geom.nz) + 0.5) * geom.dx / geom.r0
+        # cell centres, with the floor (z = 0) and the axis (r = 0) as zero-gradient
+        # rows, so that the contour reaches them
+        x = np.concatenate([[0.0], (np.arange(geom.nx) + 0.5) * geom.dx / geom.r0])
+        z = np.concatenate([[0.0], (np.arange(geom.nz) + 0.5) * geom.dx / geom.r0])
         colours = plt.cm.viridis(np.linspace(0, 0.9, len(chosen)))
         for t, colour in zip(chosen, colours, strict=True):
             alpha = column.alpha_grid(case, geom, t)
+            alpha = np.vstack([alpha[:1], alpha])
+            alpha = np.hstack([alpha[:, :1], alpha])
             ax.contour(x, z, alpha, levels=[0.5], colors=[colour])
             ax.plot([], [], color=colour, label=f"t = {float(t):.2f} s")
         lube = 1 + result["lube_ratio"]
         ax.axvline(lube, color="k", ls="--", lw=0.8)
-        ax.text(lube, 0.02 + z.max() * 0.85, " Lube", fontsize=8)
+        ax.text(lube, z.max() * 0.5, "Lube et al. ", fontsize=8, ha="right", va="center",
+                rotation=90)
         ax.set_aspect("equal")
         ax.set_xlim(0, x.max() + 0.5 * geom.dx / geom.r0)
         ax.set_ylim(0, z.max())
@@ -124,6 +140,26 @@ def profiles(out: Path, names: list[str], png: Path, times: list[float]) -> None
         ax.set_ylabel("z / r0")
         ax.set_title(f"{name}: (r - r0)/r0 = {result['runout_ratio']:.2f}", fontsize=9)
         ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+
+
+def histories(out: Path, names: list[str], png: Path) -> None:
+    """Height on the axis and runout against time of each run."""
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.2))
+    for name in names:
+        result = json.loads((out / f"{name}.json").read_text())
+        geom = column.Geometry(**result["geometry"])
+        rows = [column.deposit(out / name, geom, t) for t in column.written_times(out / name)]
+        t = [d.time for d in rows]
+        axes[0].plot(t, [d.height / geom.r0 for d in rows], label=name)
+        axes[1].plot(t, [d.runout_ratio for d in rows], label=name)
+    axes[0].set_ylabel("h / r0 on the axis")
+    axes[1].set_ylabel("(r - r0)/r0 on the floor")
+    for ax in axes:
+        ax.set_xlabel("t [s]")
+        ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(png, dpi=120)
     plt.close(fig)
@@ -137,7 +173,7 @@ def report(out: Path) -> None:
                  if (out / f"{n}.json").exists()]
         if names:
             profiles(out, names, out / f"profiles-a{aspect}.png", times)
-    cohesive = [n for n in ("a2-c10-cohesive", "a8-c10-cohesive")
+    cohesive = [n for n in ("a3-c10-cohesive", "a4-c10-cohesive", "a8-c10-cohesive")
                 if (out / f"{n}.json").exists()]
     if cohesive:
         profiles(out, cohesive, out / "profiles-cohesive.png", times)
