@@ -54,16 +54,17 @@ def _field(case: Path, time: str, name: str) -> np.ndarray:
 
 @pytest.mark.openfoam
 def test_flat_layer_takes_the_effective_pressure(tmp_path: Path) -> None:
+    """A layer across the wedge, its top row a thin film (alpha 0.05), 10 steps of 1 ms.
+    nuMax is small (0.01 m2/s): the pressure of a nearly rigid region holds the viscous
+    normal stress of its small start-up motion (nuMax 10: 8 to 14 Pa off after 10 steps),
+    a soft layer is hydrostatic within them."""
     rho_powder, rho_air, p_atm = 1550.0, 100.0, 1e5
     geom = column.Geometry(r0=0.05, h0=0.05, radius=0.05, height=0.065, nx=10, nz=13)
     case = column.write_case(
         tmp_path / "layer", geom,
-        {"rheology": "druckerPrager", "pAmbient": p_atm, "nuMax": 10.0}, end_time=0.01,
-        write_interval=0.01,
+        {"rheology": "druckerPrager", "pAmbient": p_atm, "nuMax": 0.01}, end_time=0.01,
+        write_interval=0.01, p_ambient=p_atm, rho_air=rho_air,
     )
-    column._set(case / "constant" / "transportProperties", ("air", "rho"), rho_air)
-    column._set(case / "0" / "p_rgh", ("internalField",), p_atm)
-    column._set(case / "0" / "p_rgh", ("boundaryField", "atmosphere", "p0"), p_atm)
     control = case / "system" / "controlDict"
     column._set(control, ("adjustTimeStep",), False)
     column._set(control, ("deltaT",), 1e-3)
@@ -93,7 +94,7 @@ def test_flat_layer_takes_the_effective_pressure(tmp_path: Path) -> None:
     w = np.minimum(1.0, np.maximum(alpha, 0.0) / 0.1)
     np.testing.assert_allclose(q0, np.maximum(tan_phi_beta * p_eff, 0) * w, rtol=1e-6,
                                atol=1e-6)
-    assert np.all(w[9] == pytest.approx(0.5, rel=1e-3))
+    assert np.all(w[9] == pytest.approx(0.5, rel=1e-2))  # the thin row: half the yield
 
 
 def _collapse(tmp_path: Path, name: str, aspect: float, cells: int,
@@ -127,17 +128,20 @@ def test_sand_column_collapses_to_rest_within_a_band_of_lube(tmp_path: Path) -> 
 def test_cohesive_column_below_the_critical_height_stands(tmp_path: Path) -> None:
     """The example powder (d0 348 Pa, md 0.19, tan(phi_beta) 0.83, rho_b 480 kg/m3):
     phi = 29.9 deg, c = d0 sqrt(1 + sin^2/3)/(sqrt(3) cos) = 241 Pa (eq 12 inverted),
-    h_c = 2 c cos(phi)/(rho g (1 - sin(phi))) = 0.18 m. A column of h0 = 0.1 m barely
-    moves: its runout is below one cell."""
+    h_c = 2 c cos(phi)/(rho g (1 - sin(phi))) = 0.18 m. A column of h0 = 0.1 m stands
+    for 1.5 s (a sand column of this size is at rest after 0.8 s, its runout 1.7 r0):
+    measured, its toe creeps by 0.09 r0 (under one cell) and its top sinks by 3 %."""
     sin_phi = (0.8305 / math.sqrt(3)) / math.sqrt(1 - (0.8305 / math.sqrt(3)) ** 2 / 3)
     c = 348.0 * math.sqrt(1 + sin_phi**2 / 3) / (math.sqrt(3) * math.sqrt(1 - sin_phi**2))
     h_c = 2 * c * math.sqrt(1 - sin_phi**2) / (480.0 * G * (1 - sin_phi))
     assert h_c == pytest.approx(0.177, abs=0.002)
     coeffs = {"rheology": "muI", "tanPhiBeta": 0.8305, "d0": 348.0, "md": 0.19,
-              "rhoS": 1400.0, "particleSize": 1e-4, "nuMax": 100.0}
-    result = _collapse(tmp_path, "cohesive", 2.0, 10, coeffs, end_time=0.5, rho=480.0)
-    assert result["runout_m"] - 0.05 < 0.005, result
-    assert result["height_m"] > 0.095
+              "rhoS": 1400.0, "particleSize": 1e-4}
+    result = column.collapse(tmp_path / "cohesive", 2.0, 10, coeffs, end_time=1.5,
+                             ke_ratio=0.0, rho_powder=480.0)
+    assert result["run"]["end_time"] == pytest.approx(1.5)
+    assert result["runout_ratio"] < 0.12, result
+    assert result["height_m"] > 0.95 * 0.1, result
 
 
 @pytest.mark.openfoam

@@ -43,6 +43,8 @@ TEMPLATE = Path(__file__).resolve().parent
 WEDGE_HALF_ANGLE = math.radians(2.5)
 PHASE = "powder"
 COEFFS = (PHASE, "DruckerPragerCapCoeffs")
+#: gravity [m/s2] (constant/g)
+G = 9.81
 #: the powder's 2 KE/rho: volume integral of alpha |U|^2 (controlDict powderKE)
 KE_FILE = Path("postProcessing") / "powderKE" / "0" / "volFieldValue.dat"
 
@@ -94,11 +96,15 @@ def write_case(
     write_interval: float = 0.05,
     rho_powder: float = 1550.0,
     numerics: dict[str, Any] | None = None,
+    p_ambient: float = 0.0,
+    rho_air: float = 1.2,
 ) -> Path:
     """Copy the case to ``dest`` (a fresh folder) with the given size, coefficients
     (DruckerPragerCapCoeffs entries), the powder's bulk density [kg/m3] and numerics
     (maxCo: controlDict maxCo and maxAlphaCo; outer: PIMPLE nOuterCorrectors; harmonic:
-    the viscous term's face viscosity harmonic instead of linear)."""
+    the viscous term's face viscosity harmonic instead of linear). The atmosphere's p_rgh
+    is p_ambient [Pa]; setFields puts the column's weight into its p_rgh; the air's
+    density is rho_air [kg/m3]."""
     if dest.exists():
         shutil.rmtree(dest)
     shutil.copytree(TEMPLATE, dest, ignore=shutil.ignore_patterns("*.py", "__pycache__"))
@@ -108,8 +114,17 @@ def write_case(
     for key, value in {"R": geom.radius, "H": geom.height, "Rc": geom.radius, "Rs": half,
                        "mRs": -half, "nx": geom.nx, "nz": geom.nz}.items():
         _set(block, (key,), value)
-    _set(dest / "system" / "setFieldsDict", ("r0",), geom.r0)
-    _set(dest / "system" / "setFieldsDict", ("h0",), geom.h0)
+    transport = dest / "constant" / "transportProperties"
+    _set(transport, (PHASE, "rho"), rho_powder)
+    _set(transport, ("air", "rho"), rho_air)
+    fields = dest / "system" / "setFieldsDict"
+    _set(fields, ("r0",), geom.r0)
+    _set(fields, ("h0",), geom.h0)
+    _set(fields, ("pAir",), p_ambient)
+    _set(fields, ("pColumn",), p_ambient + (rho_powder - rho_air) * G * geom.h0)
+    if p_ambient:
+        _set(dest / "0" / "p_rgh", ("internalField",), p_ambient)
+        _set(dest / "0" / "p_rgh", ("boundaryField", "atmosphere", "p0"), p_ambient)
     control = dest / "system" / "controlDict"
     _set(control, ("endTime",), end_time)
     _set(control, ("writeInterval",), write_interval)
@@ -121,9 +136,7 @@ def write_case(
         _set(dest / "system" / "fvSolution", ("PIMPLE", "nOuterCorrectors"), numerics["outer"])
     if numerics.get("harmonic"):
         _set(dest / "system" / "fvSchemes",
-             ("laplacianSchemes", "laplacian((rho*nuEff),U)"), "Gauss harmonic corrected")
-    transport = dest / "constant" / "transportProperties"
-    _set(transport, (PHASE, "rho"), rho_powder)
+             ("laplacianSchemes", "laplacian((rho*nuEff),U)"), ("Gauss", "harmonic", "corrected"))
     for key, value in (coeffs or {}).items():
         _set(transport, (*COEFFS, key), value)
     return dest

@@ -50,16 +50,21 @@ def matrix() -> dict[str, dict[str, Any]]:
                                  "numerics": {"outer": 3}}
     runs["a2-c20-muI-co025"] = {"aspect": 2.0, "cells": 20, "coeffs": MUI,
                                 "numerics": {"maxCo": 0.25}}
-    runs["a2-c20-muI-harmonic"] = {"aspect": 2.0, "cells": 20, "coeffs": MUI,
+    # (harmonic needs nu1 > 0: with eta 0, nu1 is 0 in the powder before p exists)
+    runs["a2-c20-muI-harmonic"] = {"aspect": 2.0, "cells": 20,
+                                   "coeffs": {**MUI, "eta": 0.01},
                                    "numerics": {"harmonic": True}}
+    runs["a2-c20-muI-eta"] = {"aspect": 2.0, "cells": 20, "coeffs": {**MUI, "eta": 0.01}}
+    # cohesive columns fail slowly and in steps: to a fixed time, no stop at rest
     for aspect in (2.0, 3.0, 4.0, 6.0, 8.0):
         runs[f"a{aspect:g}-c10-cohesive"] = {"aspect": aspect, "cells": 10,
                                              "coeffs": COHESIVE, "rho_powder": 480.0,
-                                             "end_time": 3.0}
+                                             "end_time": 3.0, "ke_ratio": 0.0}
     for label, a_y in (("aY0", 0.0), ("aY05", 0.5)):
         runs[f"a8-c10-cohesive-{label}"] = {"aspect": 8.0, "cells": 10,
                                             "coeffs": {**COHESIVE, "alphaYield": a_y},
-                                            "rho_powder": 480.0, "end_time": 3.0}
+                                            "rho_powder": 480.0, "end_time": 3.0,
+                                            "ke_ratio": 0.0}
     for label, a_y in (("aY0", 0.0), ("aY05", 0.5)):
         runs[f"a1-c20-muI-{label}"] = {"aspect": 1.0, "cells": 20,
                                        "coeffs": {**MUI, "alphaYield": a_y}}
@@ -69,6 +74,10 @@ def matrix() -> dict[str, dict[str, Any]]:
     pair(4.0, 20)
     pair(8.0, 10)
     pair(2.0, 40)
+    for cells in (10, 40):
+        runs[f"a2-c{cells}-BG"] = {"aspect": 2.0, "cells": cells, "coeffs": BG}
+    pair(0.5, 40)
+    pair(1.0, 40)
     pair(8.0, 20)
     return runs
 
@@ -81,6 +90,12 @@ def run_matrix(out: Path, only: list[str]) -> None:
             continue
         result = column.collapse(out / name, **kwargs)
         target.write_text(json.dumps(result, indent=2))
+
+
+def done(out: Path, name: str) -> bool:
+    """The run has its measurements in OUT (a file without them holds its place)."""
+    path = out / f"{name}.json"
+    return path.exists() and "run" in json.loads(path.read_text())
 
 
 def _row(name: str, r: dict[str, Any]) -> str:
@@ -102,9 +117,8 @@ def table(out: Path) -> str:
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name in matrix():
-        path = out / f"{name}.json"
-        if path.exists():
-            lines.append(_row(name, json.loads(path.read_text())))
+        if done(out, name):
+            lines.append(_row(name, json.loads((out / f"{name}.json").read_text())))
     return "\n".join(lines) + "\n"
 
 
@@ -168,15 +182,25 @@ def histories(out: Path, names: list[str], png: Path) -> None:
 def report(out: Path) -> None:
     (out / "table.md").write_text(table(out))
     times = [0.0, 0.1, 0.2, 0.3, 0.45]
-    for aspect in ("1", "2", "4", "8"):
-        names = [n for n in (f"a{aspect}-c20-muI", f"a{aspect}-c20-DP")
-                 if (out / f"{n}.json").exists()]
+    for aspect in ("0.5", "1", "2", "4", "8"):
+        names = [n for n in (f"a{aspect}-c20-muI", f"a{aspect}-c20-DP") if done(out, n)]
         if names:
             profiles(out, names, out / f"profiles-a{aspect}.png", times)
     cohesive = [n for n in ("a3-c10-cohesive", "a4-c10-cohesive", "a8-c10-cohesive")
-                if (out / f"{n}.json").exists()]
+                if done(out, n)]
     if cohesive:
         profiles(out, cohesive, out / "profiles-cohesive.png", times)
+    for label in ("muI", "DP"):
+        meshes = [n for n in (f"a2-c{c}-{label}" for c in (10, 20, 40)) if done(out, n)]
+        if label == "muI":
+            bg = [n for n in (f"a2-c{c}-BG" for c in (10, 20, 40)) if done(out, n)]
+            if bg:
+                profiles(out, bg, out / "mesh-a2-BG.png", [0.1, 0.2])
+        if meshes:
+            profiles(out, meshes, out / f"mesh-a2-{label}.png", [0.1, 0.2])
+    long = [n for n in ("a1-c20-muI-2s", "a1-c20-BG-2s") if done(out, n)]
+    if long:
+        histories(out, long, out / "creep-a1.png")
 
 
 def main() -> None:

@@ -368,7 +368,7 @@ Foam::viscosityModels::DruckerPragerCap::pressurePa() const
     }
 
     // In a mixture with air: the effective pressure, without the air's
-    phase_.effectivePressure(tpPa.ref());
+    phase_.effectivePressure(tpPa.ref(), pMin_);
 
     return tpPa;
 }

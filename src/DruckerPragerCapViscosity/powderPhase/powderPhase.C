@@ -87,12 +87,25 @@ void Foam::powderPhase::read(const dictionary& d)
 }
 
 
-void Foam::powderPhase::effectivePressure(volScalarField& pPa) const
+void Foam::powderPhase::effectivePressure
+(
+    volScalarField& pPa,
+    const scalar pMin
+) const
 {
-    if (!correctsPressure())
+    if (correctsPressure())
     {
-        return;
+        subtractAmbient(pPa);
     }
+    if (twoPhase_)
+    {
+        pPa = max(pPa, dimensionedScalar("pMin", dimPressure, pMin));
+    }
+}
+
+
+void Foam::powderPhase::subtractAmbient(volScalarField& pPa) const
+{
     if (!mesh_.foundObject<volScalarField>("gh"))
     {
         FatalErrorInFunction

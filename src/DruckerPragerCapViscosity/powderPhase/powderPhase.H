@@ -30,7 +30,14 @@ Description
       \f[ p' = p - \rho_{ambient}\, gh - p_{ambient} \f]
       which is zero at the free surface when the atmosphere's p_rgh is
       pAmbient (p_rgh = p - rho gh is then pAmbient throughout still air).
-      rhoAmbient defaults to the other phase's rho.
+      rhoAmbient defaults to the other phase's rho. In a mixture p' is
+      floored at pMin (DruckerPragerCap's smallest p_e, 0 by default): where
+      the powder meets the air and wherever p' is negative q0 is the
+      cohesion d0 + md pMin (+ slope pMin). The negative p' of a nearly rigid
+      region is the pressure of the viscous regularisation (nu = nuMax), not
+      a tension the grains carry; without the floor it takes the cohesion
+      away (q0 = max(d + slope p', 0)), the region yields, and a cohesive
+      column below its critical height collapses within 0.1 s.
     - Yield stress only where there is powder. The mixture viscosity gives
       a cell the fraction alpha of the powder's stress; a cell of a little
       powder at rest in air would still reach nuMax and alpha rho1 nuMax may
@@ -108,6 +115,12 @@ class powderPhase
         scalar pAmbient_;
 
 
+    // Private Member Functions
+
+        //- Subtract rhoAmbient gh + pAmbient from p [Pa]; FatalError without gh
+        void subtractAmbient(volScalarField& pPa) const;
+
+
 public:
 
     // Constructors
@@ -146,8 +159,9 @@ public:
             return alphaName_ != "none" && alphaYield_ > 0;
         }
 
-        //- Subtract the air's pressure rhoAmbient gh + pAmbient from p [Pa]
-        void effectivePressure(volScalarField& pPa) const;
+        //- Subtract the air's pressure rhoAmbient gh + pAmbient from p [Pa];
+        //- in a mixture floor it at pMin [Pa]
+        void effectivePressure(volScalarField& pPa, const scalar pMin) const;
 
         //- The yield fraction w of the cells and faces
         tmp<volScalarField> yieldFraction() const;
