@@ -3,7 +3,9 @@
 Every dictionary is a copy of its template, filled with foamlib (:class:`foamlib.FoamFile`),
 the one serializer: the template's layout and comments stay, the values the scene sets
 replace the template's. An entry the writer sets must exist in the template (so template
-and code cannot drift apart silently). Writing never starts a process: blockMesh and the
+and code cannot drift apart silently). The patches of ``0/U`` and ``0/p`` are laid out again
+as the template's (:func:`foam_bulk.case.layout.tidy_block`: foamlib writes the ones it sets
+in a layout of its own). Writing never starts a process: blockMesh and the
 solver are :mod:`foam_bulk.run.runner`'s.
 
 The case is written into a temporary directory beside ``CASE`` and moved into place when
@@ -27,8 +29,9 @@ from foamlib import FoamFile
 
 from foam_bulk import __version__
 from foam_bulk._util import umask_mode
-from foam_bulk.case.geometry import PATCHES, BlockMesh, extrude, section
-from foam_bulk.case.scene import Scene, feeder_outlet_velocity
+from foam_bulk.case.blocks import PATCHES, BlockMesh, extrude, outlet_cells, section
+from foam_bulk.case.layout import drop_entries, realign, tidy_block
+from foam_bulk.case.settings import Scene, feeder_outlet_velocity
 from foam_bulk.errors import CaseExistsError, SceneError
 from foam_bulk.model.janssen import GRAVITY
 from foam_bulk.openfoam import (
@@ -37,9 +40,11 @@ from foam_bulk.openfoam import (
     PLUGIN_LIBRARY,
     SEQUENCE_DIR,
     plugin_library,
+    solver_bin_dir,
 )
 
-__all__ = ["TEMPLATES", "CaseSummary", "block_mesh", "outlet_patch_area", "write_case"]
+__all__ = ["TEMPLATES", "CaseSummary", "block_mesh", "field_boundaries", "fill_template",
+           "outlet_patch_area", "tidy_fields", "whole_number", "write_case", "write_extras"]
 
 #: the template dictionaries and scripts
 TEMPLATES = Path(__file__).resolve().parent / "templates"
@@ -47,6 +52,8 @@ TEMPLATES = Path(__file__).resolve().parent / "templates"
 Progress = Callable[[str], None]
 #: dictionary entries to set: a keyword, or a path of keywords into sub-dictionaries
 Entries = Mapping[Any, Any]
+#: template entries to leave out (their keywords) and the comment that says why
+Drop = tuple[tuple[str, ...], str]
 
 
 @dataclass(frozen=True)
@@ -64,14 +71,18 @@ def block_mesh(scene: Scene) -> BlockMesh:
     return extrude(section(scene.silo, scene.mesh), scene.silo.shape, scene.mesh)
 
 
-def _fill(template: str, dest: Path, entries: Entries) -> None:
-    """Copy ``templates/<template>`` to ``dest`` and set ``entries`` with foamlib."""
+def fill_template(template: str, dest: Path, entries: Entries, drop: Drop | None = None) -> None:
+    """Copy ``templates/<template>`` to ``dest`` (without the entries ``drop`` names), set
+    ``entries`` with foamlib and put what it set into the template's columns."""
     src = TEMPLATES / template
     if not src.is_file():
         msg = f"{src}: template missing (the foam-bulk checkout is incomplete)"
         raise SceneError(msg)
     dest.parent.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(src, dest)
+    text = src.read_text(encoding="utf-8")
+    if drop is not None:
+        text = drop_entries(text, *drop)
+    dest.write_text(text, encoding="utf-8")
     if not entries:
         return
     with FoamFile(dest) as f:
@@ -81,6 +92,7 @@ def _fill(template: str, dest: Path, entries: Entries) -> None:
                 msg = f"{src}: entry {'/'.join(keys)} missing: expected in the template"
                 raise SceneError(msg)
             f[keys] = value
+    dest.write_text(realign(dest.read_text(encoding="utf-8"), text), encoding="utf-8")
 
 
 def _transport(scene: Scene) -> dict[tuple[str, ...], Any]:
@@ -112,7 +124,19 @@ def _transport(scene: Scene) -> dict[tuple[str, ...], Any]:
     }
 
 
-def _number(x: float) -> float | int:
+def _cap_drop(scene: Scene) -> Drop | None:
+    """The cap's coefficients the case leaves out, and why: R0 and GammaR of a material
+    without a cap, an R0 <= 0 with the cap off (the plug-in reads them only with the cap
+    on, and checks R0 > 0 there)."""
+    dp = scene.material.drucker_prager
+    if dp.R0 is None or dp.GammaR is None:
+        return ("R0", "GammaR"), "R0, GammaR (eq 7): none, the material has no cap"
+    if not scene.model.cap and dp.R0 <= 0:
+        return ("R0",), f"R0 (eq 7): the material's {dp.R0:g} is not > 0; the cap is off"
+    return None
+
+
+def whole_number(x: float) -> float | int:
     """Whole numbers as int (iteration counts in controlDict read better)."""
     return int(x) if float(x).is_integer() else x
 
@@ -131,10 +155,10 @@ def _control(scene: Scene) -> dict[str | tuple[str, ...], Any]:
     return {
         "libs": [f'"{PLUGIN_LIBRARY}"'],
         "application": s.name,
-        "endTime": _number(s.end_time),
-        "deltaT": _number(s.delta_t),
+        "endTime": whole_number(s.end_time),
+        "deltaT": whole_number(s.delta_t),
         "writeControl": "timeStep" if s.steady else "adjustableRunTime",
-        "writeInterval": _number(s.write_interval),
+        "writeInterval": whole_number(s.write_interval),
         ("functions", "axis", "sets"): [("axis", axis_line)],
         **{("functions", CONVERGENCE_OBJECT, "conditions", field, "value"): s.tolerance
            for field in JUDGED_FIELDS},
@@ -161,7 +185,7 @@ def _solution(scene: Scene) -> dict[str | tuple[str, ...], Any]:
     }
 
 
-def _field_boundaries(scene: Scene) -> dict[tuple[str, ...], Any]:
+def field_boundaries(scene: Scene) -> dict[tuple[str, ...], Any]:
     plane = scene.silo.shape == "plane"
     entries: dict[tuple[str, ...], Any] = {}
     for patch in ("front", "back", "axis"):
@@ -204,6 +228,7 @@ def _wall_and_outlet(scene: Scene) -> tuple[dict[tuple[str, ...], Any], dict[tup
 def _script(name: str, dest: Path) -> None:
     text = (TEMPLATES / name).read_text(encoding="utf-8")
     text = text.replace("@FOAM_BULK_LIB@", str(plugin_library().parent))
+    text = text.replace("@FOAM_BULK_BIN@", str(solver_bin_dir()))
     dest.write_text(text, encoding="utf-8")
     dest.chmod(0o755)
 
@@ -284,8 +309,7 @@ def _faces(scene: Scene, patch: str) -> int:
     if patch == "top":
         return m.cells_radial
     if scene.silo.flat_bottom:
-        bm = block_mesh(scene)
-        inner = next(h for h in bm.blocks if h.name == "lower-inner").cells[0]
+        inner = outlet_cells(scene.silo, m)
         if patch == "outlet":
             return inner
         return n_vert + (m.cells_radial - inner)  # wall: side plus bottom
@@ -295,13 +319,17 @@ def _faces(scene: Scene, patch: str) -> int:
 
 
 def _write_into(scene: Scene, case: Path, say: Progress) -> list[str]:
+    if scene.load_case == "filling":
+        from foam_bulk.case.filling_writer import write_filling  # it builds on this module
+
+        return write_filling(scene, case, say)
     solver = scene.solver.name
     bm = block_mesh(scene)
     written: list[str] = []
 
-    def fill(template: str, rel: str, entries: Entries) -> None:
+    def fill(template: str, rel: str, entries: Entries, drop: Drop | None = None) -> None:
         say(f"writing {rel}")
-        _fill(template, case / rel, entries)
+        fill_template(template, case / rel, entries, drop)
         written.append(rel)
 
     fill("system/blockMeshDict", "system/blockMeshDict", bm.as_dict())
@@ -314,34 +342,51 @@ def _write_into(scene: Scene, case: Path, say: Progress) -> list[str]:
         "system/decomposeParDict",
         {"numberOfSubdomains": n, ("coeffs", "n"): [1, 1, n]},
     )
-    transport = _transport(scene)
-    fill("constant/transportProperties", "constant/transportProperties", transport)
-    if scene.material.drucker_prager.R0 <= 0 and not scene.model.cap:
-        # The plug-in checks R0 > 0 whenever it is given; without the cap it is not needed.
-        with FoamFile(case / "constant/transportProperties") as f:
-            del f["DruckerPragerCapCoeffs", "R0"]
+    drop = _cap_drop(scene)
+    transport = {k: v for k, v in _transport(scene).items()
+                 if drop is None or k[-1] not in drop[0]}
+    fill("constant/transportProperties", "constant/transportProperties", transport, drop)
     fill("constant/turbulenceProperties", "constant/turbulenceProperties", {})
     fill("constant/g", "constant/g", {"value": [0.0, 0.0, -GRAVITY]})
     fill("constant/fvOptions", "constant/fvOptions", {})
-    boundaries = _field_boundaries(scene)
+    boundaries = field_boundaries(scene)
     u_entries, p_entries = _wall_and_outlet(scene)
     fill("0/U", "0/U", {**boundaries, **u_entries})
     fill("0/p", "0/p", {**boundaries, **p_entries})
+    fields = ["0/U", "0/p"]
+    if scene.initial_state is not None:  # foam-bulk run maps the filling's p onto it
+        fill("0/pe", "0/pe", boundaries)
+        fields.append("0/pe")
+    tidy_fields(case, fields)
+    return written + write_extras(scene, case, say, bm,
+                                  {"plugin": str(plugin_library())})
 
+
+def tidy_fields(case: Path, fields: Sequence[str]) -> None:
+    """The patches foamlib set in the field files, laid out as the template's."""
+    for rel in fields:
+        field = case / rel
+        field.write_text(tidy_block(field.read_text(encoding="utf-8")), encoding="utf-8")
+
+
+def write_extras(scene: Scene, case: Path, say: Progress, bm: BlockMesh,
+                 extra: Mapping[str, Any], allrun: str = "Allrun") -> list[str]:
+    """Allrun (from the template ``allrun``), Allclean, case.foam, material.json,
+    scene.json (with ``extra``) and debug/; their names."""
     say("writing Allrun, Allclean, case.foam, scene.json, debug/")
-    _script("Allrun", case / "Allrun")
+    _script(allrun, case / "Allrun")
     _script("Allclean", case / "Allclean")
     (case / "case.foam").write_text("", encoding="utf-8")
     shutil.copyfile(scene.material_path, case / "material.json")
     record = scene.as_json()
     record["foam_bulk_version"] = __version__
-    record["plugin"] = str(plugin_library())
+    record.update(extra)
     (case / "scene.json").write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
     debug = case / "debug"
     debug.mkdir(exist_ok=True)
     (debug / "blocks.txt").write_text(bm.summary(), encoding="utf-8")
     (debug / "blocks.vtk").write_text(bm.vtk(), encoding="utf-8")
-    written += [
+    return [
         "Allrun",
         "Allclean",
         "case.foam",
@@ -350,4 +395,3 @@ def _write_into(scene: Scene, case: Path, say: Progress) -> list[str]:
         "debug/blocks.txt",
         "debug/blocks.vtk",
     ]
-    return written

@@ -1,9 +1,11 @@
-"""``foam-bulk fit``: shear-test and lambda-meter data to material.json (issue 3).
+"""``foam-bulk fit``: shear-test and lambda-meter data to material.json.
 
 ``foam-bulk fit SHEAR.csv --compaction LAMBDA.csv --rho-s 1400 [--p0 1000]
 [--lambda-min-stress PA] -o material.json [--plots DIR]``
 
-Nothing is written when the data cannot support the model; material.json is replaced
+Nothing is written when the data cannot support the model (a material whose cap cannot be
+determined, a free-flowing one, is written without it: see
+:mod:`foam_bulk.model.material`); material.json is replaced
 atomically (temporary file in the same folder, then ``os.replace``), so an existing one is
 never half-overwritten.
 """
@@ -38,6 +40,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(the initial transient) [Pa]")
     parser.add_argument("-o", "--output", required=True, metavar="material.json",
                         help="the material file to write")
+    parser.add_argument("-q", "--quiet", action="store_true",
+                        help="print only warnings and errors, not the summary")
     parser.add_argument("--plots", metavar="DIR",
                         help="also draw yield loci, q-p diagram, hardening laws and flow "
                              "function as PNGs into DIR")
@@ -83,11 +87,14 @@ def summary(result: FitResult, output: str | None = None) -> str:
             f"  lambda-meter    lambda = {cp.lambda_:.4f} (R2 = {rr('lambda')}), rho_b_lambda = "
             f"{cp.rho_b_lambda:.5g} kg/m3, Gamma of the lambda-meter alone = "
             f"{cp.Gamma_lambda_only:.4g}")
-    lines += [
-        f"  R (eq 7)        R0 = {dp.R0:.4g}{_ci(fq, 'R0', '.4g')}, "
-        f"GammaR = {dp.GammaR:.4g}{_ci(fq, 'GammaR', '.4g')}, R2 = {rr('R')}",
-        "  [95% CI: larger of classical and HC3 standard errors, Student t, n - 2 dof]",
-    ]
+    if dp.R0 is not None and dp.GammaR is not None:
+        lines.append(f"  R (eq 7)        R0 = {dp.R0:.4g}{_ci(fq, 'R0', '.4g')}, "
+                     f"GammaR = {dp.GammaR:.4g}{_ci(fq, 'GammaR', '.4g')}, R2 = {rr('R')}")
+    else:
+        lines.append("  R (eq 7)        not determined (R0, GammaR null): no cap passes through "
+                     "the compaction points; the material runs with state critical or the cap "
+                     "off")
+    lines.append("  [95% CI: larger of classical and HC3 standard errors, Student t, n - 2 dof]")
     if output:
         lines.append(f"wrote {output}")
     return "\n".join(lines)
@@ -119,6 +126,8 @@ def run(args: argparse.Namespace) -> int:
         raise FitError(msg) from exc
     for w in result.material.warnings:
         print(f"foam-bulk fit: warning: {w}", file=sys.stderr)
+    if args.quiet:
+        return 0
     print(summary(result, str(out)))
     if plots:
         print(f"pictures in {args.plots}: {', '.join(p.name for p in plots)}")
