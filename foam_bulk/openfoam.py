@@ -22,6 +22,8 @@ __all__ = [
     "OPENFOAM_RUN_DIR",
     "PLUGIN_LIBRARY",
     "SEQUENCE_DIR",
+    "TWO_PHASE_JUDGED_FIELDS",
+    "TWO_PHASE_SOLVER",
     "judged_fields",
     "plugin_library",
     "project_root",
@@ -45,6 +47,10 @@ FILLING_SOLVER = "bulkStressFoam"
 #: what a bulkStressFoam run is judged on: its equilibrium residual (force imbalance over
 #: the weight) and its plastic residual (change of the plastic strain); it stops by itself
 FILLING_JUDGED_FIELDS = ("equilibrium", "plastic")
+#: the solver of powder and air together (VOF; [solver] name = "interFoam")
+TWO_PHASE_SOLVER = "interFoam"
+#: what an interFoam run is judged on: its p is p_rgh (p - rho gh, in Pa)
+TWO_PHASE_JUDGED_FIELDS = ("p_rgh", "Ux", "Uz")
 #: where a case keeps its coarser mesh levels ([solver] mesh_sequence): CASE/sequence/LEVEL
 SEQUENCE_DIR = "sequence"
 
@@ -83,6 +89,8 @@ def solver_binary(app: str) -> str:
 
 def judged_fields(app: str) -> tuple[str, ...]:
     """The residuals a run of solver ``app`` is judged on."""
+    if app == TWO_PHASE_SOLVER:
+        return TWO_PHASE_JUDGED_FIELDS
     return FILLING_JUDGED_FIELDS if app == FILLING_SOLVER else JUDGED_FIELDS
 
 

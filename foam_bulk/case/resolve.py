@@ -14,7 +14,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from foam_bulk.case import derive, filling
+from foam_bulk.case import derive, filling, two_phase
 from foam_bulk.case.derive import Draft
 from foam_bulk.case.geometry import MeshCounts, SiloGeometry
 from foam_bulk.case.mesh import mesh_counts
@@ -49,6 +49,8 @@ def load_scene(path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None
     material_path = (path.parent / values["material.file"]).resolve()
     material = _load_material(material_path, d.where("material.file"))
     records["material.file"] = Setting(str(material_path), "", records["material.file"].source)
+    two_phase.check_two_phase(d)
+    air = two_phase.air_settings(d)
     wall = derive.wall_settings(d)
     outlet = derive.outlet_settings(d)
     scale = derive.length_scale(d, silo)
@@ -88,6 +90,7 @@ def load_scene(path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None
         load_case=values["load.case"],
         filling=fill,
         initial_state=start,
+        air=air,
     )
 
 

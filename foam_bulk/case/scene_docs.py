@@ -36,6 +36,8 @@ SECTIONS: dict[str, str] = {
     "wall": "The silo wall, and the EN 1991-4 comparison of `foam-bulk report`.",
     "outlet": "How the silo discharges.",
     "solver": "The OpenFOAM solver, the run's length, tolerances and processors.",
+    "air": "The air around the powder, with `[solver] name = \"interFoam\"` (powder and air "
+    "as two phases, docs/two-phase.md); other solvers have none.",
     "load": "EN 1991-4's load case: the discharge (the flow) or the filled silo at rest "
     "(docs/filling.md), and a discharge that starts from a filling case's state.",
 }

@@ -277,8 +277,10 @@ SPEC: dict[str, dict[str, Key]] = {
     },
     "solver": {
         "name": Key(
-            "str", "", "simpleFoam", choices=("simpleFoam", "pimpleFoam"),
-            doc="simpleFoam: steady, in iterations; pimpleFoam: transient, in s",
+            "str", "", "simpleFoam", choices=("simpleFoam", "pimpleFoam", "interFoam"),
+            doc="simpleFoam: steady, in iterations; pimpleFoam: transient, in s; interFoam: "
+            "transient, the powder and the air above it as two phases (VOF, [air]), the "
+            "powder's surface free",
         ),
         "iterations": Key(
             "int", "iterations", 8000, check=_at_least(1), expect=">= 1",
@@ -286,17 +288,19 @@ SPEC: dict[str, dict[str, Key]] = {
         ),
         "end_time": Key(
             "float", "s", 1.0, check=_pos, expect="> 0",
-            doc="pimpleFoam: the run's end (foam-bulk run stops once the discharge is steady)",
+            doc="pimpleFoam, interFoam: the run's end (foam-bulk run stops once the discharge "
+            "is steady)",
         ),
         "delta_t": Key(
             "float", "s", None, check=_pos, expect="> 0",
-            doc="pimpleFoam: the time step; default: Courant 0.5 at the outlet's mean "
-            "velocity, at most a tenth of the run (outer_correctors 1: 0.5 dx_min^2/nuMax)",
+            doc="pimpleFoam (interFoam: the first step, then maxCo 0.5): the time step; "
+            "default: Courant 0.5 at the outlet's mean velocity, at most a tenth of the run "
+            "(outer_correctors 1: 0.5 dx_min^2/nuMax)",
         ),
         "write_interval": Key(
             "float", "", None, check=_pos, expect="> 0",
-            doc="iterations (simpleFoam) or s (pimpleFoam) between written times; default: "
-            "a tenth of the run",
+            doc="iterations (simpleFoam) or s (pimpleFoam, interFoam) between written times; "
+            "default: a tenth of the run",
         ),
         "tolerance": Key(
             "float", "-", 1e-5, check=_range(0, 1, low_open=True, high_open=True),
@@ -317,8 +321,8 @@ SPEC: dict[str, dict[str, Key]] = {
         ),
         "outer_correctors": Key(
             "int", "", 100, check=_at_least(1), expect=">= 1",
-            doc="pimpleFoam: the most outer (PIMPLE) iterations of a step, each step "
-            "converged to the tolerance; 1 is PISO",
+            doc="pimpleFoam, interFoam: the most outer (PIMPLE) iterations of a step, each "
+            "step converged to the tolerance; 1 is PISO",
         ),
         "processors": Key(
             "int", "", 1, check=_at_least(1), expect=">= 1",
@@ -333,6 +337,17 @@ SPEC: dict[str, dict[str, Key]] = {
             "bool", "", True,
             doc="converge the coarser mesh levels first (written into CASE/sequence) and "
             "start from their solution",
+        ),
+    },
+    "air": {
+        "density": Key(
+            "float", "kg/m3", 1.2, check=_pos, expect="> 0",
+            doc="interFoam: the air's density; its hydrostatic pressure is kept out of the "
+            "powder's yield stress (plug-in rhoAmbient)",
+        ),
+        "viscosity": Key(
+            "float", "Pa s", 1.8e-5, check=_pos, expect="> 0",
+            doc="interFoam: the air's dynamic viscosity (Newtonian)",
         ),
     },
     "load": {

@@ -17,6 +17,7 @@ from foam_bulk.model import janssen
 from foam_bulk.model.material import Material, pe_range
 
 __all__ = [
+    "AirSettings",
     "FillingSettings",
     "ModelSettings",
     "OutletSettings",
@@ -67,7 +68,7 @@ class OutletSettings:
 class SolverSettings:
     """Solver, run length, tolerances and processors."""
 
-    name: Literal["simpleFoam", "pimpleFoam", "bulkStressFoam"]
+    name: Literal["simpleFoam", "pimpleFoam", "interFoam", "bulkStressFoam"]
     end_time: float  # iterations (simpleFoam, bulkStressFoam) or s (pimpleFoam)
     delta_t: float  # 1 (simpleFoam) or s
     write_interval: float  # iterations or s
@@ -82,8 +83,26 @@ class SolverSettings:
 
     @property
     def steady(self) -> bool:
-        """In iterations (simpleFoam, bulkStressFoam), not in time (pimpleFoam)."""
-        return self.name != "pimpleFoam"
+        """In iterations (simpleFoam, bulkStressFoam), not in time (pimpleFoam, interFoam)."""
+        return self.name not in ("pimpleFoam", "interFoam")
+
+    @property
+    def two_phase(self) -> bool:
+        """Powder and air (interFoam, VOF), not the powder alone."""
+        return self.name == "interFoam"
+
+
+@dataclass(frozen=True)
+class AirSettings:
+    """The air above and around the powder (interFoam): Newtonian."""
+
+    density: float  # kg/m3
+    viscosity: float  # Pa s
+
+    @property
+    def nu(self) -> float:
+        """Kinematic viscosity [m2/s]."""
+        return self.viscosity / self.density
 
 
 @dataclass(frozen=True)
@@ -123,6 +142,8 @@ class Scene:
     filling: FillingSettings | None = None
     #: a filling case whose p becomes the discharge's initial p_e ([load] initial_state)
     initial_state: Path | None = None
+    #: the air of a two-phase (interFoam) scene; None for the powder alone
+    air: AirSettings | None = None
 
     def as_json(self) -> dict[str, Any]:
         """The content of ``scene.json``: every value, its unit and source; the model parts."""

@@ -5,8 +5,7 @@ the one serializer: the template's layout and comments stay, the values the scen
 replace the template's. An entry the writer sets must exist in the template (so template
 and code cannot drift apart silently). The patches of ``0/U`` and ``0/p`` are laid out again
 as the template's (:func:`foam_bulk.case.layout.tidy_block`: foamlib writes the ones it sets
-in a layout of its own). Writing never starts a process: blockMesh and the
-solver are :mod:`foam_bulk.run.runner`'s.
+in a layout of its own). Writing never starts a process (:mod:`foam_bulk.run.runner` does).
 
 The case is written into a temporary directory beside ``CASE`` and moved into place when
 complete, so a failure leaves no half-written case; an existing ``CASE`` is replaced only
@@ -43,8 +42,9 @@ from foam_bulk.openfoam import (
     solver_bin_dir,
 )
 
-__all__ = ["TEMPLATES", "CaseSummary", "block_mesh", "field_boundaries", "fill_template",
-           "outlet_patch_area", "tidy_fields", "whole_number", "write_case", "write_extras"]
+__all__ = ["TEMPLATES", "CaseSummary", "block_mesh", "cap_drop", "control_entries",
+           "field_boundaries", "fill_template", "outlet_patch_area", "tidy_fields",
+           "transport_entries", "wall_and_outlet", "whole_number", "write_case", "write_extras"]
 
 #: the template dictionaries and scripts
 TEMPLATES = Path(__file__).resolve().parent / "templates"
@@ -95,7 +95,7 @@ def fill_template(template: str, dest: Path, entries: Entries, drop: Drop | None
     dest.write_text(realign(dest.read_text(encoding="utf-8"), text), encoding="utf-8")
 
 
-def _transport(scene: Scene) -> dict[tuple[str, ...], Any]:
+def transport_entries(scene: Scene) -> dict[tuple[str, ...], Any]:
     """DruckerPragerCapCoeffs (the plug-in's interface), eqs 2-7."""
     m, dp, mod = scene.material, scene.material.drucker_prager, scene.model
     c = "DruckerPragerCapCoeffs"
@@ -124,7 +124,7 @@ def _transport(scene: Scene) -> dict[tuple[str, ...], Any]:
     }
 
 
-def _cap_drop(scene: Scene) -> Drop | None:
+def cap_drop(scene: Scene) -> Drop | None:
     """The cap's coefficients the case leaves out, and why: R0 and GammaR of a material
     without a cap, an R0 <= 0 with the cap off (the plug-in reads them only with the cap
     on, and checks R0 > 0 there)."""
@@ -141,7 +141,7 @@ def whole_number(x: float) -> float | int:
     return int(x) if float(x).is_integer() else x
 
 
-def _control(scene: Scene) -> dict[str | tuple[str, ...], Any]:
+def control_entries(scene: Scene) -> dict[str | tuple[str, ...], Any]:
     s, silo = scene.solver, scene.silo
     x0 = 1e-3 * silo.radius
     n_points = 2 * scene.mesh.cells_vertical
@@ -194,7 +194,7 @@ def field_boundaries(scene: Scene) -> dict[tuple[str, ...], Any]:
     return entries
 
 
-def _wall_and_outlet(scene: Scene) -> tuple[dict[tuple[str, ...], Any], dict[tuple[str, ...], Any]]:
+def wall_and_outlet(scene: Scene) -> tuple[dict[tuple[str, ...], Any], dict[tuple[str, ...], Any]]:
     """Entries of 0/U and 0/p for the wall (noSlip or bulkFrictionWall) and the outlet."""
     u: dict[tuple[str, ...], Any] = {}
     p: dict[tuple[str, ...], Any] = {}
@@ -323,6 +323,9 @@ def _write_into(scene: Scene, case: Path, say: Progress) -> list[str]:
         from foam_bulk.case.filling_writer import write_filling  # it builds on this module
 
         return write_filling(scene, case, say)
+    if scene.solver.two_phase:
+        from foam_bulk.case.two_phase import write_two_phase  # it builds on this module
+        return write_two_phase(scene, case, say)
     solver = scene.solver.name
     bm = block_mesh(scene)
     written: list[str] = []
@@ -333,7 +336,7 @@ def _write_into(scene: Scene, case: Path, say: Progress) -> list[str]:
         written.append(rel)
 
     fill("system/blockMeshDict", "system/blockMeshDict", bm.as_dict())
-    fill("system/controlDict", "system/controlDict", _control(scene))
+    fill("system/controlDict", "system/controlDict", control_entries(scene))
     fill(f"system/fvSchemes.{solver}", "system/fvSchemes", {})
     fill(f"system/fvSolution.{solver}", "system/fvSolution", _solution(scene))
     n = scene.solver.processors
@@ -342,15 +345,15 @@ def _write_into(scene: Scene, case: Path, say: Progress) -> list[str]:
         "system/decomposeParDict",
         {"numberOfSubdomains": n, ("coeffs", "n"): [1, 1, n]},
     )
-    drop = _cap_drop(scene)
-    transport = {k: v for k, v in _transport(scene).items()
+    drop = cap_drop(scene)
+    transport = {k: v for k, v in transport_entries(scene).items()
                  if drop is None or k[-1] not in drop[0]}
     fill("constant/transportProperties", "constant/transportProperties", transport, drop)
     fill("constant/turbulenceProperties", "constant/turbulenceProperties", {})
     fill("constant/g", "constant/g", {"value": [0.0, 0.0, -GRAVITY]})
     fill("constant/fvOptions", "constant/fvOptions", {})
     boundaries = field_boundaries(scene)
-    u_entries, p_entries = _wall_and_outlet(scene)
+    u_entries, p_entries = wall_and_outlet(scene)
     fill("0/U", "0/U", {**boundaries, **u_entries})
     fill("0/p", "0/p", {**boundaries, **p_entries})
     fields = ["0/U", "0/p"]

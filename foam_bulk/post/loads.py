@@ -61,7 +61,7 @@ SWITCH_ZONE_DIAMETERS = 0.25
 STATIONARY_CHANGE = 0.01
 #: ... over at least this many iterations (simpleFoam) or time steps (pimpleFoam) between
 #: the two writes: over fewer a slow drift looks stationary
-STATIONARY_MIN_STEPS = {"simpleFoam": 100, "pimpleFoam": 10}
+STATIONARY_MIN_STEPS = {"simpleFoam": 100, "pimpleFoam": 10, "interFoam": 10}
 
 Array = NDArray[np.float64]
 

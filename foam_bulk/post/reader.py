@@ -32,6 +32,7 @@ from foam_bulk.post.foam_fields import fill_missing, quiet_vtk
 from foam_bulk.post.loads import STATIONARY_MIN_STEPS, CellArrays, WallArrays
 from foam_bulk.post.residuals import Residuals, read_residuals
 from foam_bulk.post.times import choose_time, previous_write, written_times
+from foam_bulk.post.two_phase import effective_kinematic, is_two_phase
 from foam_bulk.run.log import read_log
 
 __all__ = [
@@ -302,6 +303,8 @@ def read_fields(case: Path, time: float, name: str | None = None) -> Fields:
         raise ReportError(msg)
     wall: Any = boundary["wall"]
     fill_missing(case, name or f"{time:g}", internal, wall)
+    if is_two_phase(case):  # p [Pa] with the air's weight: as the single-phase p
+        effective_kinematic(case, internal, wall)
     for f in ("p", "U"):
         if f not in internal.cell_data:
             msg = f"{case}/{time:g}: no field {f!r}: expected the solver's output"

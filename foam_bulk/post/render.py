@@ -41,6 +41,7 @@ __all__ = ["RENDER_NAME", "render_section"]
 RENDER_NAME = "section.png"
 _NAN_GREY = "0.6"
 _DPI = 130
+_ALPHA = "alpha.powder"  # interFoam's powder fraction (case.two_phase.PHASE)
 
 Array = NDArray[np.float64]
 
@@ -55,6 +56,8 @@ class Section:
     speed_m_s: Array
     u_x: Array  # m/s, in the section (mirrored: the sign of x flipped)
     u_z: Array
+    #: the powder's volume fraction (interFoam), None for one phase
+    alpha: Array | None = None
 
 
 def _cut(rep: Report) -> Any:
@@ -82,6 +85,8 @@ def section(rep: Report) -> Section:
     u = np.asarray(half.cell_data["U"], dtype=float)
     speed = np.asarray(half.cell_data["U_magnitude_m_s"], dtype=float)
     centres = np.array([p.mean(axis=0) for p in polygons])
+    alpha = (np.asarray(half.cell_data[_ALPHA], dtype=float)
+             if _ALPHA in half.cell_data.keys() else None)
     mirrored = [p * np.array([-1.0, 1.0]) for p in polygons]
     return Section(
         polygons=polygons + mirrored,
@@ -90,7 +95,20 @@ def section(rep: Report) -> Section:
         speed_m_s=np.concatenate([speed, speed]),
         u_x=np.concatenate([u[:, 0], -u[:, 0]]),
         u_z=np.concatenate([u[:, 2], u[:, 2]]),
+        alpha=None if alpha is None else np.concatenate([alpha, alpha]),
     )
+
+
+def _free_surface(ax: Axes, sec: Section) -> None:
+    """The powder's free surface, alpha = 0.5 between the cell centres (interFoam)."""
+    if sec.alpha is None:
+        return
+    ok = np.isfinite(sec.alpha)
+    if ok.sum() < 3 or sec.alpha[ok].min() >= 0.5 or sec.alpha[ok].max() <= 0.5:
+        return
+    tri = Triangulation(sec.centres[ok, 0], sec.centres[ok, 1])
+    ax.tricontour(tri, sec.alpha[ok], levels=[0.5], colors="w", linewidths=1.4,
+                  linestyles="--")
 
 
 def _outline(rep: Report) -> Array:
@@ -162,6 +180,7 @@ def _stress_panel(fig: Figure, ax: Axes, rep: Report, sec: Section) -> None:
     hi = _nice_top(float(finite.max())) if finite.size else 1.0
     norm = Normalize(lo, hi)
     grey = _cells(ax, sec, sec.sigma_kPa, norm, "viridis")
+    _free_surface(ax, sec)
     _frame(ax, rep)
     ax.set_ylabel("height above the outlet z [m]")
     ax.set_title("vertical stress" + _grey_note(grey), fontsize=12)
@@ -212,6 +231,7 @@ def _speed_panel(fig: Figure, ax: Axes, rep: Report, sec: Section) -> None:
     norm = Normalize(0.0, top * scale)
     grey = _cells(ax, sec, sec.speed_m_s * scale, norm, "magma")
     _streamlines(ax, rep, sec)
+    _free_surface(ax, sec)
     _frame(ax, rep)
     over = peak > top * (1 + 1e-9)
     ax.set_title("speed, streamlines" + _grey_note(grey), fontsize=12)

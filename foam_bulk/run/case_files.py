@@ -17,7 +17,7 @@ from typing import Any
 from foamlib import FoamCase, FoamFile
 
 from foam_bulk.errors import RunError
-from foam_bulk.openfoam import CONVERGENCE_OBJECT, FILLING_SOLVER, JUDGED_FIELDS, PLUGIN_LIBRARY
+from foam_bulk.openfoam import CONVERGENCE_OBJECT, FILLING_SOLVER, PLUGIN_LIBRARY, judged_fields
 
 __all__ = [
     "cell_count",
@@ -177,11 +177,12 @@ def set_convergence(case: Path, tolerance: float) -> bool:
                     fv[("bulkStress", key)] = tolerance
         return True
     path = case / "system" / "controlDict"
+    judged = judged_fields(read_control(case)[0])
     with FoamFile(path) as cd:
         conditions = cd.get(("functions", CONVERGENCE_OBJECT, "conditions"))
-        if not isinstance(conditions, Mapping) or set(conditions) != set(JUDGED_FIELDS):
+        if not isinstance(conditions, Mapping) or set(conditions) != set(judged):
             return False
-        for name in JUDGED_FIELDS:
+        for name in judged:
             if cd[("functions", CONVERGENCE_OBJECT, "conditions", name, "value")] != tolerance:
                 cd[("functions", CONVERGENCE_OBJECT, "conditions", name, "value")] = tolerance
     return True

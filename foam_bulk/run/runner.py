@@ -33,7 +33,13 @@ from typing import Any
 from foam_bulk._util import write_json_atomic
 from foam_bulk.case.scene import LEVELS, default_value
 from foam_bulk.errors import RunError
-from foam_bulk.openfoam import JUDGED_FIELDS, SEQUENCE_DIR, judged_fields, solver_binary
+from foam_bulk.openfoam import (
+    JUDGED_FIELDS,
+    SEQUENCE_DIR,
+    TWO_PHASE_SOLVER,
+    judged_fields,
+    solver_binary,
+)
 from foam_bulk.run.case_files import clean as clean_case
 from foam_bulk.run.case_files import (
     removed_text,
@@ -369,7 +375,7 @@ class _Run:
                 f"(iteration {s.iteration})",
                 "failed",
             )
-        if s.stalled(self.settings.stall_after, STALL_LEVEL):
+        if app != TWO_PHASE_SOLVER and s.stalled(self.settings.stall_after, STALL_LEVEL):
             raise StopRun(stalled_reason(self.app, s, self.tol, STALL_LEVEL), "stalled")
         if self.max_time is not None and self.elapsed() > self.max_time:
             raise StopRun(
