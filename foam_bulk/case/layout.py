@@ -164,13 +164,13 @@ def _align_comments(lines: list[tuple[str, str, int]]) -> list[str]:
 
 def drop_entries(text: str, keywords: tuple[str, ...], note: str) -> str:
     """``text`` without the one-line entries of ``keywords`` (and their comments); ``note``
-    as a comment where the first of them was, in its indentation."""
+    (unless empty) as a comment where the first of them was, in its indentation."""
     out: list[str] = []
     noted = False
     for line in text.splitlines():
         m = _ENTRY.match(line)
         if m is not None and m.group("key") in keywords:
-            if not noted:
+            if not noted and note:
                 out.append(f"{m.group('indent')}// {note}")
                 noted = True
             continue

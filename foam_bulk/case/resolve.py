@@ -18,8 +18,15 @@ from foam_bulk.case import derive, filling, two_phase
 from foam_bulk.case.derive import Draft
 from foam_bulk.case.geometry import MeshCounts, SiloGeometry
 from foam_bulk.case.mesh import mesh_counts
+from foam_bulk.case.rheology import Rheology, rheology_settings
 from foam_bulk.case.schema import LEVELS, Setting
-from foam_bulk.case.settings import ModelSettings, OutletSettings, Scene, WallSettings
+from foam_bulk.case.settings import (
+    ModelSettings,
+    OutletSettings,
+    Scene,
+    WallSettings,
+    feeder_outlet_velocity,
+)
 from foam_bulk.case.values import read_toml, scene_values
 from foam_bulk.errors import FitError, SceneError
 from foam_bulk.model import janssen
@@ -62,7 +69,7 @@ def load_scene(path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None
     else:
         rho_b, est = derive.bulk_density(d, material, silo, wall)
         cap, cap_why = derive.cap_decision(d, material, rho_b, est)
-    model = _model(d, cap, scale)
+    model = _model(d, cap, scale, _silo_rheology(d, material, silo, outlet, est))
     solver = derive.solver_settings(d, silo, mesh, model.nu_max, outlet)
     if fill is not None:
         filling.drop_unused(d)
@@ -229,7 +236,19 @@ def _load_material(path: Path, where: str) -> Material:
         raise SceneError(str(exc)) from None
 
 
-def _model(d: Draft, cap: bool, length_scale: float) -> ModelSettings:
+def _silo_rheology(d: Draft, material: Material, silo: SiloGeometry, outlet: OutletSettings,
+                   est: janssen.JanssenEstimate) -> Rheology:
+    """[model] rheology; "auto" estimates I at the outlet: its mean velocity (the feeder's,
+    or sqrt(g D_o) free) over its radius, against Janssen's mean shaft pressure."""
+    w = (feeder_outlet_velocity(silo, outlet) if outlet.type == "feeder"
+         else math.sqrt(janssen.GRAVITY * silo.outlet_diameter))
+    return rheology_settings(d, material.drucker_prager.tan_phi_beta, material.rho_s,
+                             w / silo.outlet_radius, est.sigma_mean,
+                             "the outlet's mean velocity over its radius, Janssen's mean "
+                             "shaft pressure")
+
+
+def _model(d: Draft, cap: bool, length_scale: float, rheology: Rheology) -> ModelSettings:
     v = d.values
     return ModelSettings(
         state=v["model.state"],
@@ -243,6 +262,7 @@ def _model(d: Draft, cap: bool, length_scale: float) -> ModelSettings:
         length_scale=length_scale,
         nu_relax_min=derive.nu_relax_min(d),
         nu_relax_stall=v["model.nu_relax_stall"],
+        rheology=rheology,
     )
 
 

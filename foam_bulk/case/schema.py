@@ -94,8 +94,9 @@ SPEC: dict[str, dict[str, Key]] = {
         ),
         "particle_size": Key(
             "float", "m", None, check=_pos, expect="> 0",
-            doc="particle size for Beverloo's discharge rate in the report; the outlet "
-            "must be at least 6 of them wide; default: none (no Beverloo rate)",
+            doc="particle size d_p: Beverloo's discharge rate in the report, the inertial "
+            "number of [model] rheology muI; the outlet must be at least 6 of them wide; "
+            "default: none (no Beverloo rate; muI needs it)",
         ),
     },
     "silo": {
@@ -177,6 +178,23 @@ SPEC: dict[str, dict[str, Key]] = {
             doc='the compressive cap (eq 4): "auto" switches it on where the state reaches '
             "it (scene.json says why), true or false force it (noted when against the "
             "estimate); a material without a cap needs it off",
+        ),
+        "rheology": Key(
+            "str", "", "drucker-prager", choices=("drucker-prager", "muI", "auto"),
+            doc="drucker-prager: the cone's slope tan(phi_beta) at any rate (eq 3); muI: it "
+            "grows with the inertial number I = gammaDot d_p/sqrt(p/rho_s) (Jop et al. 2006, "
+            "from mu_s = tan(phi_beta)/sqrt(3); needs [material] particle_size); auto: muI "
+            "where the scene's estimated I raises the friction by 5 % or more (scene.json "
+            "says why)",
+        ),
+        "mu_delta": Key(
+            "float", "-", 0.28, check=_nonneg, expect=">= 0",
+            doc="muI: Delta mu, the friction's rise from mu_s to its limit at large I "
+            "(Jop et al. 2006)",
+        ),
+        "inertial_number_i0": Key(
+            "float", "-", 0.4, check=_pos, expect="> 0",
+            doc="muI: I0, the inertial number of half the rise (Jop et al. 2006)",
         ),
         "eta": Key(
             "float", "Pa s", 10.0, check=_nonneg, expect=">= 0",

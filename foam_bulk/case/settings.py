@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from foam_bulk.case.geometry import MeshCounts, SiloGeometry
+from foam_bulk.case.rheology import Rheology
 from foam_bulk.case.schema import SPEC, Setting
 from foam_bulk.model import janssen
 from foam_bulk.model.material import Material, pe_range
@@ -43,6 +44,8 @@ class ModelSettings:
     length_scale: float  # m: eq 2 with max(local, smoothed over it) (plug-in lengthScale)
     nu_relax_min: float  # adaptive relaxation down to it (plug-in nuRelaxMin); nu_relax: off
     nu_relax_stall: int  # iterations of a stall before it starts (plug-in nuRelaxStall)
+    #: the cone's slope: rate-independent (the default) or mu(I) ([model] rheology)
+    rheology: Rheology
 
 
 @dataclass(frozen=True)

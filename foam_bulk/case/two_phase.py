@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from foam_bulk.case.derive import Draft
+from foam_bulk.case.rheology import rheology_drop
 from foam_bulk.case.schema import Setting
 from foam_bulk.case.settings import AirSettings, Scene
 from foam_bulk.errors import SceneError
@@ -146,7 +147,7 @@ def write_two_phase(scene: Scene, case: Path, say: Progress) -> list[str]:
     n = scene.solver.processors
     fill("system/decomposeParDict", "system/decomposeParDict",
          {"numberOfSubdomains": n, ("coeffs", "n"): [1, 1, n]})
-    drop = w.cap_drop(scene)
+    drop = rheology_drop(scene.model.rheology, w.cap_drop(scene))
     coeffs = {k: v for k, v in w.transport_entries(scene).items()
               if drop is None or k[-1] not in drop[0]}
     fill(f"constant/transportProperties{suffix}", "constant/transportProperties",

@@ -30,6 +30,7 @@ from foam_bulk import __version__
 from foam_bulk._util import umask_mode
 from foam_bulk.case.blocks import PATCHES, BlockMesh, extrude, outlet_cells, section
 from foam_bulk.case.layout import drop_entries, realign, tidy_block
+from foam_bulk.case.rheology import rheology_drop, rheology_entries
 from foam_bulk.case.settings import Scene, feeder_outlet_velocity
 from foam_bulk.errors import CaseExistsError, SceneError
 from foam_bulk.model.janssen import GRAVITY
@@ -118,9 +119,8 @@ def transport_entries(scene: Scene) -> dict[tuple[str, ...], Any]:
         (c, "pMin"): mod.p_min,
         (c, "nuRelax"): mod.nu_relax,
         (c, "nuRelaxMin"): mod.nu_relax_min,
-        (c, "nuRelaxStall"): mod.nu_relax_stall,
-        (c, "lengthScale"): mod.length_scale,
-        (c, "writeFields"): mod.write_fields,
+        (c, "nuRelaxStall"): mod.nu_relax_stall, (c, "lengthScale"): mod.length_scale,
+        (c, "writeFields"): mod.write_fields, **rheology_entries(mod.rheology),
     }
 
 
@@ -345,7 +345,7 @@ def _write_into(scene: Scene, case: Path, say: Progress) -> list[str]:
         "system/decomposeParDict",
         {"numberOfSubdomains": n, ("coeffs", "n"): [1, 1, n]},
     )
-    drop = cap_drop(scene)
+    drop = rheology_drop(scene.model.rheology, cap_drop(scene))
     transport = {k: v for k, v in transport_entries(scene).items()
                  if drop is None or k[-1] not in drop[0]}
     fill("constant/transportProperties", "constant/transportProperties", transport, drop)
