@@ -30,6 +30,9 @@ SECTIONS: dict[str, str] = {
     "adds to it.",
     "silo": "The silo's geometry. z is up from the outlet; the section is meshed from the "
     "axis to the wall.",
+    "column": "In place of [silo]: a granular column collapsing in air (interFoam, "
+    "docs/two-phase.md); make-case writes the collapse, run stops it at rest, report "
+    "gives the runout against Lube et al. (2004). [wall], [outlet] and [load] do not apply.",
     "mesh": "The blocks' cells and gradings. `level` sets them all; the counts override it.",
     "model": "The plug-in's numerics (DruckerPragerCapCoeffs, eqs 2-7 of the seed paper) "
     "that do not come from the material.",
@@ -80,9 +83,11 @@ def _row(name: str, key: Key) -> str:
 
 
 def _minimal(paper: dict[str, Any]) -> str:
-    """The required keys, with the paper silo's values."""
+    """The required keys, with the paper silo's values ([column]'s are a column scene's)."""
     lines: list[str] = []
     for section, keys in SPEC.items():
+        if section not in paper:
+            continue
         required = [k for k, key in keys.items() if key.default is REQUIRED]
         if required:
             lines += [f"[{section}]"] + [f"{k} = {_toml(paper[section][k])}" for k in required]

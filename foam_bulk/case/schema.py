@@ -9,9 +9,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
+
+from foam_bulk.case.keys import REQUIRED, Key, Setting, Source
+from foam_bulk.case.keys import at_least as _at_least
+from foam_bulk.case.keys import in_range as _range
+from foam_bulk.case.keys import nonneg as _nonneg
+from foam_bulk.case.keys import pos as _pos
 
 __all__ = ["LEVELS", "REQUIRED", "SPEC", "Key", "Setting", "Source", "default_value"]
 
@@ -19,64 +23,6 @@ __all__ = ["LEVELS", "REQUIRED", "SPEC", "Key", "Setting", "Source", "default_va
 #: (xfine and xxfine, about 30,000 and 120,000 cells in the paper silo, are for
 #: benchmarks: bench-silo --levels)
 LEVELS: dict[str, int] = {"coarse": 8, "medium": 16, "fine": 32, "xfine": 64, "xxfine": 128}
-
-Source = str
-
-
-@dataclass(frozen=True)
-class Setting:
-    """One value of a scene with its unit and where it came from."""
-
-    value: Any
-    unit: str
-    source: Source
-
-    def as_json(self) -> dict[str, Any]:
-        return {"value": self.value, "unit": self.unit, "source": self.source}
-
-
-@dataclass(frozen=True)
-class Key:
-    """One key of a scene: its type, unit (SI), default, allowed values and meaning.
-
-    ``default`` is :data:`REQUIRED`, a value, or None (the scene derives it, ``doc`` says
-    how); ``check`` tests a number, ``expect`` says in words what it allows.
-    """
-
-    kind: str  # "float", "int", "str", "bool", "cap"
-    unit: str = "-"
-    default: Any = None  # REQUIRED, a value, or None (derived)
-    choices: tuple[str, ...] = ()
-    check: Callable[[float], bool] | None = None
-    expect: str = ""
-    doc: str = ""
-
-
-#: the default of a key the scene must give
-REQUIRED = object()
-
-
-def _pos(x: float) -> bool:
-    return x > 0
-
-
-def _nonneg(x: float) -> bool:
-    return x >= 0
-
-
-def _range(low: float, high: float, *, low_open: bool = False, high_open: bool = False
-           ) -> Callable[[float], bool]:
-    """A check that x lies in [low, high], either end open when asked."""
-    def check(x: float) -> bool:
-        above = x > low if low_open else x >= low
-        below = x < high if high_open else x <= high
-        return above and below
-    return check
-
-
-def _at_least(low: float) -> Callable[[float], bool]:
-    return lambda x: x >= low
-
 
 #: the scene's keys: section -> key -> type, unit, default, check and what it means
 SPEC: dict[str, dict[str, Key]] = {
@@ -131,6 +77,27 @@ SPEC: dict[str, dict[str, Key]] = {
             "radius, tangent to both walls; 0: a sharp corner",
         ),
     },
+    "column": {
+        "radius": Key(
+            "float", "m", REQUIRED, check=_pos, expect="> 0",
+            doc="in place of [silo]: the granular column's radius r0 (plane: its half "
+            "width), on a rough floor, collapsing in air (interFoam)",
+        ),
+        "height": Key(
+            "float", "m", REQUIRED, check=_pos, expect="> 0",
+            doc="the column's height h0 (to whole cells of r0/cells_radial); a = h0/r0",
+        ),
+        "domain_radius": Key(
+            "float", "m", None, check=_pos, expect="> 0",
+            doc="the domain's radius (plane: half width), more than radius; default: 1.4 "
+            "times Lube et al.'s runout, at least 2 radius",
+        ),
+        "shape": Key(
+            "str", "", "axisymmetric", choices=("axisymmetric", "plane"),
+            doc="axisymmetric: a round column, a wedge of 5 deg; plane: a slab per unit "
+            "depth (Lube et al. 2004's runout is the axisymmetric one)",
+        ),
+    },
     "mesh": {
         "level": Key(
             "str", "", "coarse", choices=tuple(LEVELS),
@@ -140,7 +107,8 @@ SPEC: dict[str, dict[str, Key]] = {
         ),
         "cells_radial": Key(
             "int", "cells", None, check=_at_least(2), expect=">= 2",
-            doc="cells from the axis to the wall; default: the level's",
+            doc="cells from the axis to the wall ([column]: across its radius r0); default: "
+            "the level's",
         ),
         "cells_shaft": Key(
             "int", "cells", None, check=_at_least(1), expect=">= 1",

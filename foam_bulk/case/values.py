@@ -83,8 +83,12 @@ def scene_values(
     _check_known(name, raw)
     values: dict[str, Any] = {}
     records: dict[str, Setting] = {}
+    skip = _other_geometry(name, raw)
     for section, keys in SPEC.items():
         given = raw.get(section, {})
+        if section == skip:
+            values.update({f"{section}.{key}": None for key in keys})
+            continue
         for key, spec in keys.items():
             dotted = f"{section}.{key}"
             if dotted in overrides:
@@ -103,6 +107,14 @@ def scene_values(
             if value is not None:
                 records[dotted] = Setting(value, spec.unit, source)
     return values, records
+
+
+def _other_geometry(name: str, raw: Mapping[str, Any]) -> str:
+    """The geometry section a scene does not have: [column] in place of [silo], or not."""
+    if "column" in raw and "silo" in raw:
+        msg = f"{name}: [silo] and [column]: expected one of them (a silo or a column)"
+        raise SceneError(msg)
+    return "silo" if "column" in raw else "column"
 
 
 def _check_known(name: str, raw: Mapping[str, Any]) -> None:

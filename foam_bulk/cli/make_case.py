@@ -124,8 +124,30 @@ def _janssen_lines(scene: Scene) -> list[str]:
             f"{j.sigma_mean:.4g} Pa, largest wall normal stress {f.max_wall_normal_stress:.4g} Pa"]
 
 
+def _column(args: argparse.Namespace, overrides: dict[str, Any]) -> int:
+    """A [column] scene: the collapse's interFoam case."""
+    from foam_bulk.case.column_scene import load_column
+    from foam_bulk.case.column_writer import write_column
+
+    scene = load_column(args.scene, overrides)
+    case = write_column(scene, args.output, force=args.force)
+    if not args.quiet:
+        g = scene.geometry
+        print(f"make-case: wrote {case} ({g.shape} column a = {g.aspect:.4g}, r0 = {g.r0:g} m, "
+              f"{g.cells} cells, rheology {scene.model.rheology.name})", file=sys.stdout)
+        for note in scene.notes:
+            print(f"  note: {note}", file=sys.stdout)
+        print(f"  next: foam-bulk run {case}   (it stops once the powder is at rest)",
+              file=sys.stdout)
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     overrides = _overrides(args)
+    from foam_bulk.case.column_scene import is_column_scene
+
+    if is_column_scene(args.scene):
+        return _column(args, overrides)
     scene = load_scene(args.scene, overrides)
     coarser = sequence_scenes(args.scene, overrides, scene)
     summary = _write(scene, args, coarser)

@@ -136,7 +136,26 @@ def headline(n: ReportNumbers) -> list[str]:
     return lines + _compare_headline(n)
 
 
+def _column(args: argparse.Namespace) -> int:
+    """A column collapse's report: runout and height against Lube et al. (2004)."""
+    from foam_bulk.post.column import write_column_report
+
+    out, n = write_column_report(args.case, args.output)
+    if not args.quiet:
+        lube = ("n/a (plane)" if n.lube_runout_m is None else
+                f"{n.lube_runout_m:.4g} m, ratio {n.runout_ratio_to_lube:.3f}")
+        print(f"report: wrote {out} (report.json, profiles.png)\n"
+              f"  column a = {n.aspect_ratio:.3g} ({n.rheology}), "
+              f"{'at rest' if n.at_rest else 'NOT at rest'}: runout {n.runout_m:.4g} m, final "
+              f"height {n.final_height_m:.4g} m; Lube et al. 2004 {lube}")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
+    from foam_bulk.post.column import is_column_case
+
+    if is_column_case(args.case):
+        return _column(args)
     options = Options(
         en1991_material=args.en1991_material,
         wall_class=args.wall_class,

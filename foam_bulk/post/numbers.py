@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from foam_bulk.post.column_numbers import ColumnNumbers
 from foam_bulk.post.loads import STATIONARY_CHANGE, SWITCH_ZONE_DIAMETERS
 from foam_bulk.post.record import Record, key
 
@@ -345,6 +346,8 @@ class ReportNumbers(Record, Mapping[str, Any]):
                                     text="height_m, depth_m, radius_m in m; *_Pa in Pa",
                                     default=None)
     notes: list[str] = key("", "what the reader should know about the numbers", default=[])
+    column: ColumnNumbers | None = key("", "a column collapse ([column]; its report.json: "
+                                       "this and the run's keys)", omit_none=True, default=None)
     schema: str = key("", "the report's format: foam-bulk/report/1", default=SCHEMA)
 
     @property

@@ -33,13 +33,7 @@ from typing import Any
 from foam_bulk._util import write_json_atomic
 from foam_bulk.case.scene import LEVELS, default_value
 from foam_bulk.errors import RunError
-from foam_bulk.openfoam import (
-    JUDGED_FIELDS,
-    SEQUENCE_DIR,
-    TWO_PHASE_SOLVER,
-    judged_fields,
-    solver_binary,
-)
+from foam_bulk.openfoam import JUDGED_FIELDS, SEQUENCE_DIR, judged_fields, solver_binary
 from foam_bulk.run.case_files import clean as clean_case
 from foam_bulk.run.case_files import (
     removed_text,
@@ -58,6 +52,7 @@ from foam_bulk.run.process import (
     interrupt_signal,
     run_stage,
 )
+from foam_bulk.run.rest import RestWatch
 from foam_bulk.run.result import (
     Progress,
     ProgressCallback,
@@ -168,6 +163,7 @@ class _Run:
         self.solver_stops = False  # the case's own convergence control ends the solver
         self.recent: deque[tuple[float, float]] = deque(maxlen=30)  # (wall clock, solver time)
         self.signum: int = signal.SIGINT  # the signal of an interrupt
+        self.rest = RestWatch.of(self.case)  # a column collapse stops at rest
 
     def elapsed(self) -> float:
         return time.monotonic() - self.t0
@@ -364,10 +360,10 @@ class _Run:
             raise StopRun(
                 f"{app}: NaN or Inf in the {s.nan_field} at iteration {s.iteration}", "failed"
             )
-        if s.converged(self.tol):
+        if s.converged(self.tol) or (self.rest is not None and self.rest.at_rest()):
             self.converged_at = s.iteration
-            raise StopRun(converged_reason(app, s, self.tol), "converged",
-                          solver_stops=self.solver_stops)
+            why = self.rest.reason() if self.rest else converged_reason(app, s, self.tol)
+            raise StopRun(why, "converged", solver_stops=self.solver_stops)
         grew = s.diverging(self.window)
         if grew:
             raise StopRun(
@@ -375,7 +371,8 @@ class _Run:
                 f"(iteration {s.iteration})",
                 "failed",
             )
-        if app != TWO_PHASE_SOLVER and s.stalled(self.settings.stall_after, STALL_LEVEL):
+        # a two-phase run (p_rgh) is transient: small residuals that stop falling are no stall
+        if "p_rgh" not in s.judged and s.stalled(self.settings.stall_after, STALL_LEVEL):
             raise StopRun(stalled_reason(self.app, s, self.tol, STALL_LEVEL), "stalled")
         if self.max_time is not None and self.elapsed() > self.max_time:
             raise StopRun(

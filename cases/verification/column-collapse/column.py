@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 from foamlib import FoamFieldFile, FoamFile
 
+from foam_bulk.model.lube import lube_runout
 from foam_bulk.openfoam import run_env
 
 TEMPLATE = Path(__file__).resolve().parent
@@ -47,11 +48,6 @@ COEFFS = (PHASE, "DruckerPragerCapCoeffs")
 G = 9.81
 #: the powder's 2 KE/rho: volume integral of alpha |U|^2 (controlDict powderKE)
 KE_FILE = Path("postProcessing") / "powderKE" / "0" / "volFieldValue.dat"
-
-
-def lube_runout(aspect: float) -> float:
-    """(r_inf - r0)/r0 of Lube et al. (2004), axisymmetric columns."""
-    return 1.24 * aspect if aspect < 1.7 else 1.6 * math.sqrt(aspect)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,31 @@
+"""The column collapse's numbers in report.json (``column``): runout, height, Lube."""
+
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from foam_bulk.post.record import Record, key
+
+__all__ = ["ColumnNumbers"]
+
+
+@dataclass(frozen=True)
+class ColumnNumbers(Record):
+    """A [column] case's deposit against Lube et al. (2004)."""
+
+    shape: str = key("", "axisymmetric or plane")
+    radius_m: float = key("m", "the column's radius r0 (plane: half width)")
+    height_m: float = key("m", "the column's height h0")
+    aspect_ratio: float = key("-", "a = h0/r0")
+    rheology: str = key("", "drucker-prager or muI (scene.json says why)")
+    at_rest: bool = key("-", "the powder's kinetic energy fell below 1e-3 of its peak")
+    runout_m: float = key("m", "r_inf: the radius of alpha = 0.5 along the floor, furthest out")
+    final_height_m: float = key("m", "h_inf: the height of alpha = 0.5 on the axis")
+    runout_ratio: float = key("-", "(r_inf - r0)/r0")
+    lube_runout_m: float | None = key(
+        "m", "Lube et al. 2004's r_inf: r0 (1 + 1.24 a) for a < 1.7, r0 (1 + 1.6 a^(1/2)) "
+        "above (axisymmetric; null for a plane column)")
+    runout_ratio_to_lube: float | None = key("-", "(r_inf - r0)/r0 over Lube's")
+    volume_change: float = key("-", "the powder's volume at the end over at the start, minus 1")
+    cells_per_radius: int = key("-", "cells across r0")
