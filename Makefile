@@ -21,7 +21,7 @@ WMAKE_ENV := WM_PROJECT_DIR=$(TOOLCHAIN) WM_DIR=$(TOOLCHAIN)/wmake WM_PROJECT=Op
   WM_NCOMPPROCS=2 FOAM_SRC=$(TOOLCHAIN)/src LIB_SRC=$(TOOLCHAIN)/src FOAM_LIBBIN=/usr/lib \
   FOAM_USER_LIBBIN=$(LIBDIR) FOAM_MPI=dummy PATH=$(TOOLCHAIN)/wmake:$$PATH
 
-.PHONY: setup plugin solver test lint demo bench bench-plugin bench-verification bench-silo bench-transient bench-study bench-filling clean
+.PHONY: setup plugin solver test lint demo bench bench-plugin bench-verification bench-silo bench-transient bench-study bench-filling bench-collapse clean
 
 ## setup: install OpenFOAM, its sources (headers, wmake) and .venv; idempotent
 setup:
@@ -91,6 +91,11 @@ bench-study: setup plugin
 ## and a cohesionless powder, against Janssen with K = lambda; the discharge's time (5 minutes)
 bench-filling: setup plugin solver
 	$(PY) bench/bench_filling.py
+
+## bench-collapse: granular column collapses (a = 0.5 to 8, mu(I) and drucker-prager, 8 cells
+## per r0) made, run to rest and reported against Lube et al. 2004's runout (minutes)
+bench-collapse: setup plugin
+	$(PY) bench/bench_collapse.py
 
 ## bench: all benchmarks
 bench: bench-plugin bench-verification bench-silo bench-transient bench-study bench-filling
