@@ -92,14 +92,16 @@ def test_report_has_the_hopper_filling_loads_and_the_en1991_k(filled: Path) -> N
     en = report["en1991"]
     assert en["K_m"] == pytest.approx(1.1 * lam) and "Annex C" in en["sources"]["K_m"]
     hop = report["en1991_hopper"]
-    assert set(hop) >= {"filling", "filling_model_consistent"}
-    own, model = hop["filling"], hop["filling_model_consistent"]
-    assert own["p_vf_Pa"] == pytest.approx(en["at_transition"]["p_vf_Pa"])
+    model = hop["model"]
+    assert hop["p_vf_Pa"] == pytest.approx(en["at_transition"]["p_vf_Pa"])
+    assert hop["F_f"] > 0 and model["F_f"] > 0
     assert model["K"] == pytest.approx(lam) and model["mu_h"] == pytest.approx(MU)
     wall = report["profiles"]["wall"]
     parts = np.array(wall["part"])
     p_nf = np.array([math.nan if v is None else v for v in wall["en1991_p_nf_Pa"]])
     assert np.isnan(p_nf[parts == "shaft"]).all() and (p_nf[parts == "hopper"] > 0).all()
+    own = np.array([math.nan if v is None else v for v in wall["hopper_en1991_model_p_nf_Pa"]])
+    assert np.isnan(own[parts == "shaft"]).all() and (own[parts == "hopper"] > 0).all()
     assert report["outlet"] == "closed" and report["mass_flow_rate_kg_s"] is None
     names = sorted(p.name for p in (filled / "report").glob("*.png"))
     assert names == ["residuals.png", "vertical_stress.png", "wall_stress.png"]

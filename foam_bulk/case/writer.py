@@ -204,8 +204,8 @@ def wall_and_outlet(scene: Scene) -> tuple[dict[tuple[str, ...], Any], dict[tupl
             "type": "bulkFrictionWall",
             "mu": wall.mu,
             "adhesion": wall.adhesion,
-            "uSlip": wall.slip_velocity,
-            "relax": 0.3,
+            "uSlip": wall.slip_velocity, "relax": 0.3,
+            **({"normalStress": "total"} if wall.normal_stress == "total" else {}),
             "value": [0.0, 0.0, 0.0],
         }
     else:

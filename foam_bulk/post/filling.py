@@ -30,11 +30,11 @@ from foam_bulk.case.geometry import SiloGeometry
 from foam_bulk.errors import ReportError, SceneError
 from foam_bulk.model import en1991
 from foam_bulk.model.beverloo import beverloo
-from foam_bulk.model.en1991_hopper import HopperLoads, hopper_loads
 from foam_bulk.model.janssen import GRAVITY, WallLaw, filling_wall_law, shaft_stress
 from foam_bulk.model.material import phi_i_of_tan_phi_beta
 from foam_bulk.post.filling_read import FillingFields
 from foam_bulk.post.filling_text import filling_verdict
+from foam_bulk.post.hopper import hopper_report
 from foam_bulk.post.loads import (
     Bands,
     WallFaces,
@@ -63,8 +63,8 @@ from foam_bulk.post.references import (
 )
 from foam_bulk.post.report import Report, _loads, _run_numbers, _shaft, _wall
 
-__all__ = ["ANNEX_C_FACTOR", "build_filling_report", "filling_profiles", "hopper_x",
-           "lateral_ratio", "rest_ratio"]
+__all__ = ["ANNEX_C_FACTOR", "build_filling_report", "filling_profiles", "lateral_ratio",
+           "rest_ratio"]
 
 Array = NDArray[np.float64]
 
@@ -99,12 +99,6 @@ def lateral_ratio(silo: SiloGeometry, wall: WallFaces, bands: Bands) -> float | 
     return float(np.median(ratio)) if ratio.size else None
 
 
-def hopper_x(silo: SiloGeometry, z: Array) -> Array:
-    """The height above the hopper's apex [m] of heights z above the outlet [m]."""
-    return np.asarray(z, dtype=float) + silo.outlet_radius / math.tan(
-        math.radians(silo.hopper_half_angle_deg))
-
-
 def _en1991(data: CaseData, options: Options, dp: dict[str, float], lam: float,
             mu_wall: float | None) -> en1991.En1991Parameters:
     """EN 1991-4's parameters with K_m = 1.1 lambda (Annex C) unless K is given."""
@@ -126,28 +120,6 @@ def _en1991(data: CaseData, options: Options, dp: dict[str, float], lam: float,
     if from_wall:
         params.sources["mu_m"] = "the simulated Coulomb wall's mu (0/D)"
     return params
-
-
-def _hopper(silo: SiloGeometry, rho_b: float, lam: float, mu: float, phi_i: float,
-            p_vf: float, en: en1991.En1991Parameters, en_p_vf: float
-            ) -> tuple[HopperLoads, HopperLoads] | None:
-    """EN 1991-4 section 6 filling: EN's own (K and mu lower, Table 3.1; EN's p_vf) and the
-    model-consistent one (K = lambda, the wall's mu, the simulation's p_vf)."""
-    if silo.flat_bottom or not (math.isfinite(p_vf) and p_vf > 0):
-        return None
-    beta = silo.hopper_half_angle_deg
-    s = 2 if silo.shape == "axisymmetric" else 1
-    h_h = silo.radius / math.tan(math.radians(beta))
-    v = en.load_cases()["vertical"]
-    own = hopper_loads(beta_deg=beta, S=s, K=v.K, mu_h=v.mu, phi_i_deg=phi_i, p_vf_Pa=en_p_vf,
-                       h_h_m=h_h, unit_weight_N_m3=rho_b * GRAVITY, sources={
-        "K": "EN 1991-4 Table 3.1: K lower (largest hopper pressures)", "mu_h": "mu lower",
-        "p_vf_Pa": "EN 1991-4 (5.3) at the transition, K and mu lower"})
-    model = hopper_loads(beta_deg=beta, S=s, K=lam, mu_h=mu, phi_i_deg=phi_i, p_vf_Pa=p_vf,
-                         h_h_m=h_h, unit_weight_N_m3=rho_b * GRAVITY, sources={
-        "K": "lambda, the lateral ratio at rest (eq 9)", "mu_h": "the Coulomb wall's mu",
-        "p_vf_Pa": "the simulation's section-mean vertical stress at the transition"})
-    return own, model
 
 
 def _janssen(lam: float, law: WallLaw, rho_b: float, a_u: float) -> JanssenNumbers:
@@ -176,16 +148,6 @@ def _filling_keys(silo: SiloGeometry, wall: WallFaces, bands: Bands, lam: float,
     }
 
 
-def _hopper_json(pair: tuple[HopperLoads, HopperLoads] | None) -> dict[str, Any] | None:
-    if pair is None:
-        return None
-    own, model = pair
-    return {"filling": own.as_json(), "filling_model_consistent": model.as_json(),
-            "note": "EN 1991-4 section 6 on filling (p_nf = F_f p_v); filling: EN's "
-                    "characteristic p_vf at the transition, model_consistent: the "
-                    "simulation's, with K = lambda and the wall's mu"}
-
-
 def build_filling_report(data: CaseData, extra: FillingFields,
                          options: Options | None = None) -> Report:
     """All numbers and profiles of a read filling case."""
@@ -210,11 +172,11 @@ def build_filling_report(data: CaseData, extra: FillingFields,
     loads = _loads(data, silo, wall_faces, bands)
     h_s = silo.shaft_height if not silo.flat_bottom else silo.height
     en_n = en1991_numbers(en, rho_b, silo, h_s)
-    p_vf = float(np.interp(z_t, bands.height_m, bands.vertical_stress_Pa))
     phi_i = math.degrees(phi_i_of_tan_phi_beta(dp["tan_phi_beta"]))
-    pair = _hopper(silo, rho_b, lam, mu, phi_i, p_vf, en, en_n.at_transition.p_vf_Pa)
+    hop = hopper_report(en, en_n.at_transition.p_vf_Pa, silo, rho_b, phi_i,
+                        WallLaw(wall.adhesion_Pa, mu), bands, wall_faces, rest_K=lam)
     en_n = replace(en_n, hopper="EN 1991-4 section 6 on filling: en1991_hopper, "
-                   "profiles.wall.en1991_p_nf_Pa" if pair else "no hopper")
+                   "profiles.wall.en1991_p_nf_Pa" if hop.model else "no hopper")
     numbers = ReportNumbers(
         **run, bulk_density_kg_m3=rho_b, **_shaft(silo, bands, loads, law, rho_b),
         janssen_en1991_max_vertical_stress_Pa=en_n.at_transition.p_vf_Pa,
@@ -223,10 +185,10 @@ def build_filling_report(data: CaseData, extra: FillingFields,
         mass_flow_rate_kg_s=None, mass_flow_rate_kg_m_s=None, inflow_rate_kg_s=None,
         beverloo_mass_flow_rate_kg_s=None, beverloo=beverloo_numbers(bev, silo),
         janssen_model_consistent=_janssen(lam, law, rho_b, silo.hydraulic_ratio),
-        en1991=en_n, en1991_hopper=_hopper_json(pair), notes=notes,
+        en1991=en_n, en1991_hopper=hop.record, notes=notes,
         **_filling_keys(silo, wall_faces, bands, lam, law, rho_b))
-    rep = Report(data, silo, rho_b, wall_faces, bottom, bands, refs, numbers)
-    rep.numbers = replace(numbers, profiles=filling_profiles(rep, pair))
+    rep = Report(data, silo, rho_b, wall_faces, bottom, bands, refs, numbers, hopper=hop)
+    rep.numbers = replace(numbers, profiles=filling_profiles(rep))
     rep.numbers = replace(rep.numbers, verdict=filling_verdict(rep.numbers, silo, extra))
     return rep
 
@@ -235,14 +197,13 @@ def _in(where: NDArray[np.bool_], arr: Array | None) -> Array | None:
     return None if arr is None else np.where(where, arr, np.nan)
 
 
-def filling_profiles(rep: Report, pair: tuple[HopperLoads, HopperLoads] | None) -> Profiles:
+def filling_profiles(rep: Report) -> Profiles:
     """Per wall face and per cell layer, with Janssen (K = lambda) and EN 1991-4 there."""
     wf, bands, silo, n = rep.wall_faces, rep.bands, rep.silo, rep.numbers
     shaft, lam, law = wf.part == "shaft", n.janssen_filling_K or 1.0, rep.janssen_wall
     depth_w = silo.height - wf.height_m
     sv_w, en_w = rep.model_janssen(depth_w), rep.en1991_loads(depth_w)
-    x = hopper_x(silo, wf.height_m)
-    hop = None if pair is None else [_in(~shaft, h.normal_Pa(x, "filling")) for h in pair]
+    hop = rep.hopper
     wall = WallProfile(
         height_m=wf.height_m, radius_m=wf.radius_m, part=list(wf.part),
         normal_stress_Pa=wf.normal_stress_Pa, shear_stress_Pa=wf.shear_stress_Pa,
@@ -251,8 +212,8 @@ def filling_profiles(rep: Report, pair: tuple[HopperLoads, HopperLoads] | None) 
         else _in(shaft, law.cohesion + law.slope * sv_w),
         **{f"en1991_{k}_Pa": None if en_w is None else _in(shaft, getattr(en_w, k))
            for k in ("p_hf", "p_he", "p_wf", "p_we")},
-        en1991_p_nf_Pa=None if hop is None else hop[0],
-        en1991_p_nf_model_consistent_Pa=None if hop is None else hop[1])
+        en1991_p_nf_Pa=None if hop is None else hop.p_nf_Pa,
+        hopper_en1991_model_p_nf_Pa=None if hop is None else hop.model_p_nf_Pa)
     depth_b = silo.height - bands.height_m
     layer = bands.z_min >= rep.transition_height_m - 1e-9
     en_b = rep.en1991_loads(depth_b)

@@ -20,7 +20,6 @@ from numpy.typing import NDArray
 
 from foam_bulk._util import save_figure
 from foam_bulk.model.janssen import GRAVITY
-from foam_bulk.post.filling import hopper_x
 from foam_bulk.post.plots import _depth_axis, _finite, _status, _transition
 from foam_bulk.post.report import Report
 
@@ -48,20 +47,17 @@ def _en_label(rep: Report, case: str) -> str:
 
 
 def _hopper_curves(ax: Axes, rep: Report) -> None:
-    hop = rep.numbers.en1991_hopper
-    if not hop or rep.silo.flat_bottom:
+    hop = rep.hopper
+    if hop is None or rep.silo.flat_bottom:
         return
-    from foam_bulk.model.en1991_hopper import mean_vertical_stress_Pa
-
     z = np.linspace(0.0, rep.transition_height_m, 80)
-    x = hopper_x(rep.silo, z)
-    for key, style, label in (("filling", "--", "EN 1991-4 hopper p$_{nf}$ (EN's p$_{vf}$)"),
-                              ("filling_model_consistent", ":",
-                               "EN 1991-4 hopper p$_{nf}$ (the simulation's p$_{vf}$, K = λ)")):
-        h = hop[key]
-        pv = mean_vertical_stress_Pa(x, h["h_h_m"], h["unit_weight_N_m3"], h["n_f"],
-                                     h["p_vft_Pa"])
-        ax.plot(h["F_f"] * pv * _KPA, z, style, color=_HOP, lw=1.5, label=label)
+    x = hop.x_m(z)
+    for loads, style, label in ((hop.en, "--", "EN 1991-4 hopper p$_{nf}$ (EN's p$_{vf}$)"),
+                                (hop.model, ":", "EN 1991-4 hopper p$_{nf}$ (the "
+                                 "simulation's p$_{vf}$, K = λ)")):
+        if loads is not None:
+            ax.plot(loads.normal_Pa(x, "filling") * _KPA, z, style, color=_HOP, lw=1.5,
+                    label=label)
 
 
 def _normal(ax: Axes, rep: Report, z_s: Array, sv: Array | None) -> None:

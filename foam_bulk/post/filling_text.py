@@ -89,12 +89,12 @@ def _hopper(n: ReportNumbers, silo: SiloGeometry) -> list[str]:
             "the rigid wall's corner, where the stress is singular: it grows with the mesh "
             "and is not a design value (docs/filling.md)")
     hop = n.en1991_hopper
-    if hop:
-        own, model = hop["filling"], hop["filling_model_consistent"]
+    if hop and hop.F_f is not None and hop.model is not None:
+        model = hop.model
         text += (f"; EN 1991-4's filling p_nf at the transition is "
-                 f"{_kpa(own['F_f'] * own['p_vft_Pa'])} (EN's p_vf), "
-                 f"{_kpa(model['F_f'] * model['p_vft_Pa'])} from the simulation's p_vf "
-                 f"{_kpa(model['p_vf_Pa'])} ({'steep' if own['steep'] else 'shallow'} hopper)")
+                 f"{_kpa(hop.F_f * hop.p_vft_Pa)} (EN's p_vf), "
+                 f"{_kpa(model.F_f * model.p_vft_Pa)} from the simulation's p_vf "
+                 f"{_kpa(model.p_vft_Pa)} ({hop.bottom})")
     return [text + "."]
 
 
@@ -168,15 +168,18 @@ def filling_rows(n: ReportNumbers) -> list[tuple[str, str]]:
 def hopper_lines(n: ReportNumbers) -> list[str]:
     """report.md's lines on EN 1991-4's hopper filling loads."""
     hop = n.en1991_hopper
-    if not hop:
+    if not hop or hop.F_f is None or hop.n_f is None or hop.mu_heff is None:
         return []
-    lines = ["", "| EN 1991-4 section 6, filling | K | mu_h | p_vf at the transition | F_f | "
+    lines = ["", "| EN 1991-4 section 6, filling | K | mu_h | p_vft at the transition | F_f | "
              "n | p_nf at the transition |", "|---|---|---|---|---|---|---|"]
-    for name, h in (("EN's characteristic p_vf", hop["filling"]),
-                    ("the simulation's p_vf (model-consistent)", hop["filling_model_consistent"])):
-        lines.append(f"| {name} | {h['K']:.3g} | {h['mu_heff']:.3g} | "
-                     f"{h['p_vft_Pa'] / 1e3:.4g} kPa | {h['F_f']:.3g} | {h['n_f']:.3g} | "
-                     f"{h['F_f'] * h['p_vft_Pa'] / 1e3:.4g} kPa |")
+    rows = [("EN's characteristic p_vf", hop.K, hop.mu_heff, hop.p_vft_Pa, hop.F_f, hop.n_f)]
+    if hop.model is not None:
+        m = hop.model
+        rows.append(("the simulation's p_vf (model-consistent)", m.K, m.mu_heff, m.p_vft_Pa,
+                     m.F_f, m.n_f))
+    for name, k, mu, p_vft, f_f, n_f in rows:
+        lines.append(f"| {name} | {k:.3g} | {mu:.3g} | {p_vft / 1e3:.4g} kPa | {f_f:.3g} | "
+                     f"{n_f:.3g} | {f_f * p_vft / 1e3:.4g} kPa |")
     return lines
 
 

@@ -27,6 +27,13 @@ from numpy.typing import NDArray
 
 from foam_bulk.post.column_numbers import ColumnNumbers
 from foam_bulk.post.loads import STATIONARY_CHANGE, SWITCH_ZONE_DIAMETERS
+from foam_bulk.post.numbers_en1991 import (
+    En1991AtTransition,
+    En1991Numbers,
+    LoadCase,
+    LoadCaseComparison,
+)
+from foam_bulk.post.numbers_hopper import En1991HopperNumbers, HopperModelNumbers
 from foam_bulk.post.record import Record, key
 
 __all__ = [
@@ -34,7 +41,9 @@ __all__ = [
     "BeverlooNumbers",
     "BottomProfile",
     "En1991AtTransition",
+    "En1991HopperNumbers",
     "En1991Numbers",
+    "HopperModelNumbers",
     "JanssenNumbers",
     "LoadCase",
     "LoadCaseComparison",
@@ -104,48 +113,6 @@ class JanssenNumbers(Record):
 
 
 @dataclass(frozen=True)
-class LoadCase(Record):
-    """K and mu of one EN 1991-4 load (Table 3.1)."""
-
-    K: float = key("-", "characteristic lateral pressure ratio")
-    mu: float = key("-", "characteristic wall friction coefficient")
-    description: str = key("", "which extremes of K and mu")
-
-
-@dataclass(frozen=True)
-class En1991AtTransition(Record):
-    """EN 1991-4's slender-silo loads at the shaft's bottom (the transition)."""
-
-    p_hf_Pa: float = key("Pa", "filling, wall normal pressure")
-    p_he_Pa: float = key("Pa", "discharge, wall normal pressure (C_h p_hf)")
-    p_wf_Pa: float = key("Pa", "filling, wall friction traction")
-    p_we_Pa: float = key("Pa", "discharge, wall friction traction (C_w p_wf)")
-    p_vf_Pa: float = key("Pa", "filling, vertical stress")
-
-
-@dataclass(frozen=True)
-class En1991Numbers(Record):
-    """EN 1991-4's parameters, load cases and loads at the transition."""
-
-    material: str | None = key("", "the Annex E solid (null: none named)")
-    wall_class: str = key("", "D1, D2 or D3")
-    K_m: float = key("-", "mean lateral pressure ratio")
-    mu_m: float = key("-", "mean wall friction coefficient")
-    a_K: float = key("-", "conversion factor of K")
-    a_mu: float = key("-", "conversion factor of mu")
-    sources: dict[str, str] = key("", "where each of K_m, mu_m, a_K, a_mu came from")
-    load_cases: dict[str, LoadCase] = key("", "wall_normal, wall_friction, vertical")
-    C_h: float = key("-", "discharge factor of the normal pressure")
-    C_w: float = key("-", "discharge factor of the wall friction")
-    unit_weight_N_m3: float = key("N/m3", "gamma = the case's rho_b g")
-    unit_weight_note: str = key("", "why gamma is the case's")
-    table_unit_weight_kN_m3: list[float] | None = key("kN/m3", "Annex E's range of gamma")
-    slenderness: str = key("", "slender, intermediate, squat or retaining (EN 1991-4 1.5)")
-    at_transition: En1991AtTransition = key("", "the loads at the shaft's bottom")
-    hopper: str = key("", "EN 1991-4's hopper loads are not drawn")
-
-
-@dataclass(frozen=True)
 class WallProfile(Record):
     """Per face of the side wall (shaft and hopper), ascending in height."""
 
@@ -166,12 +133,20 @@ class WallProfile(Record):
     en1991_p_wf_Pa: Array | None = key("Pa", "EN 1991-4 filling p_wf", omit_none=True)
     en1991_p_we_Pa: Array | None = key("Pa", "EN 1991-4 discharge p_we", omit_none=True)
     en1991_p_nf_Pa: Array | None = key(
-        "Pa", "EN 1991-4 6.3.2 filling p_nf on the hopper wall, from EN's characteristic p_vf "
-        "at the transition (null in the shaft)", omit_none=True, default=None)
-    en1991_p_nf_model_consistent_Pa: Array | None = key(
-        "Pa", "the same from the simulation's own vertical stress at the transition (a "
-        "filling report: K = lambda, the wall's mu; null in the shaft)", omit_none=True,
+        "Pa", "EN 1991-4 hopper filling p_nf (6.3.2; null on shaft faces)", omit_none=True,
         default=None)
+    en1991_p_ne_Pa: Array | None = key(
+        "Pa", "EN 1991-4 hopper discharge p_ne (6.3.3; null on shaft faces)", omit_none=True,
+        default=None)
+    hopper_en1991_model_p_ne_Pa: Array | None = key(
+        "Pa", "p_ne with the simulated solid, wall and p_vft (en1991_hopper.model; null on "
+        "shaft faces)", omit_none=True, default=None)
+    hopper_en1991_model_p_nf_Pa: Array | None = key(
+        "Pa", "a filling report: p_nf with the simulated solid, wall and p_vft "
+        "(en1991_hopper.model; null on shaft faces)", omit_none=True, default=None)
+    slide_ratio: Array | None = key(
+        "-", "the face's speed (friction wall: its slip; no-slip: its cell's) over its "
+        "section's mean downward velocity", omit_none=True, default=None)
 
 
 @dataclass(frozen=True)
@@ -191,31 +166,18 @@ class SectionProfile(Record):
 
 
 @dataclass(frozen=True)
-class LoadCaseComparison(Record):
-    """Filling and discharge of one silo side by side (foam-bulk report --compare)."""
-
-    filling_case: str = key("", "the filling case (bulkStressFoam)")
-    discharge_case: str = key("", "the discharge case")
-    of_largest: float = key(
-        "-", "the discharge's largest shaft wall normal stress over the filling's")
-    largest: float = key(
-        "-", "the largest of the ratio profile, from D/4 above the transition (the corner's "
-        "faces are singular) to one diameter below the top (where both stresses vanish)")
-    C_h: float = key("-", "EN 1991-4's discharge factor of a slender silo (5.2.2.1)")
-    height_m: Array = key("m", "the shaft's wall faces of the reported case, z")
-    filling_normal_stress_Pa: Array = key("Pa", "the filling's wall sigma_n there")
-    discharge_normal_stress_Pa: Array = key("Pa", "the discharge's wall sigma_n there")
-    ratio: Array = key("-", "discharge over filling at each height (null where the "
-                       "filling's sigma_n is not positive)")
-
-
-@dataclass(frozen=True)
 class BottomProfile(Record):
     """Per face of a flat bottom, ascending in radius."""
 
     radius_m: Array = key("m", "the face's distance from the axis")
     normal_stress_Pa: Array = key("Pa", "sigma_n on the bottom")
     shear_stress_Pa: Array = key("Pa", "tau_w on the bottom (> 0: outwards)")
+    en1991_p_vft_Pa: Array | None = key(
+        "Pa", "EN 1991-4 (6.2) p_vft = C_b p_vf on the flat bottom", omit_none=True,
+        default=None)
+    slide_ratio: Array | None = key(
+        "-", "the face's speed over its section's mean downward velocity", omit_none=True,
+        default=None)
 
 
 @dataclass(frozen=True)
@@ -315,10 +277,6 @@ class ReportNumbers(Record, Mapping[str, Any]):
     janssen_filling_max_wall_normal_stress_Pa: float | None = _pa(
         "Janssen with K = lambda, the wall's friction and adhesion, K sigma_v at the "
         "transition", default=None)
-    en1991_hopper: dict[str, Any] | None = key(
-        "", "EN 1991-4 section 6's hopper factors and loads (a filling report: filling from "
-        "EN's characteristic p_vf and, model_consistent, from the simulation's)",
-        omit_none=True, default=None)
     discharge_to_filling_ratio: LoadCaseComparison | None = key(
         "", "report --compare: the shaft's wall normal stress, discharge over filling, beside "
         "EN 1991-4's C_h", omit_none=True, default=None)
@@ -341,6 +299,39 @@ class ReportNumbers(Record, Mapping[str, Any]):
     beverloo: BeverlooNumbers = key("", "Beverloo's coefficients and conditions")
     janssen_model_consistent: JanssenNumbers | None = key("", "the wall law and the asymptote")
     en1991: En1991Numbers | None = key("", "EN 1991-4's parameters and loads", omit_none=True)
+    en1991_hopper: En1991HopperNumbers | None = key(
+        "", "EN 1991-4 section 6: the hopper's (a flat bottom's) loads", omit_none=True,
+        default=None)
+    hopper_mean_normal_stress_Pa: float | None = _pa(
+        "mean wall normal stress over hopper_mean_heights_m (the hopper below the switch "
+        "band)", default=None)
+    hopper_mean_normal_ratio_to_en1991_model: float | None = key(
+        "-", "it over the mean of hopper_en1991_model_p_ne_Pa over the same heights",
+        listed=True, default=None)
+    hopper_mean_heights_m: list[float] | None = _m("[lowest, highest] z of the means", default=None)
+    flow_pattern: str | None = key(
+        "", "mass (every hopper wall face slides at more than flow_slide_fraction of its "
+        "section's mean velocity) or funnel (null: cannot tell)", default=None)
+    flow_slide_fraction: float | None = key(
+        "-", "the share of the section's mean velocity above which a wall face slides",
+        default=None)
+    stagnant_hopper_wall_fraction: float | None = key(
+        "-", "share of the hopper wall's length (a flat bottom's) that does not slide",
+        listed=True, default=None)
+    flow_channel_boundary_m: list[list[float]] | None = _m(
+        "[z, r] where the speed falls below flow_slide_fraction of the section's mean, per "
+        "cell layer with a stagnant wall cell (null: none)", default=None)
+    flow_pattern_jenike: str | None = key("", "mass or funnel by Jenike's limit", default=None)
+    flow_pattern_agrees_with_jenike: bool | None = key(
+        "-", "flow_pattern is flow_pattern_jenike (null: either unknown)", default=None)
+    jenike_mass_flow_limit_deg: float | None = key(
+        "deg", "the largest half-angle of mass flow (Arnold & McLean's approximation)",
+        listed=True, default=None)
+    jenike_delta_deg: float | None = key(
+        "deg", "the effective angle of internal friction it used", listed=True, default=None)
+    jenike_delta_source: str | None = key("", "the consolidation of delta", default=None)
+    jenike_wall_friction_deg: float | None = key(
+        "deg", "the wall friction angle phi_x it used (at most delta)", default=None)
     verdict: list[str] = key("", "the sentences report.md starts with", default=[])
     profiles: Profiles | None = key("", "the profiles", listed=True,
                                     text="height_m, depth_m, radius_m in m; *_Pa in Pa",
