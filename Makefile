@@ -21,7 +21,7 @@ WMAKE_ENV := WM_PROJECT_DIR=$(TOOLCHAIN) WM_DIR=$(TOOLCHAIN)/wmake WM_PROJECT=Op
   WM_NCOMPPROCS=2 FOAM_SRC=$(TOOLCHAIN)/src LIB_SRC=$(TOOLCHAIN)/src FOAM_LIBBIN=/usr/lib \
   FOAM_USER_LIBBIN=$(LIBDIR) FOAM_MPI=dummy PATH=$(TOOLCHAIN)/wmake:$$PATH
 
-.PHONY: setup plugin solver test lint demo bench bench-plugin bench-verification bench-silo bench-transient bench-study bench-filling bench-hopper clean
+.PHONY: setup plugin solver test lint demo bench bench-plugin bench-verification bench-silo bench-transient bench-study bench-filling bench-hopper bench-collapse clean
 
 ## setup: install OpenFOAM, its sources (headers, wmake) and .venv; idempotent
 setup:
@@ -95,6 +95,11 @@ bench-filling: setup plugin solver
 ## bench-hopper: the hopper's mean normal stress against EN 1991-4 section 6, three meshes (minutes)
 bench-hopper: setup plugin
 	$(PY) bench/bench_hopper.py
+
+## bench-collapse: granular column collapses (a = 0.5 to 8, mu(I) and drucker-prager, 8 cells
+## per r0) made, run to rest and reported against Lube et al. 2004's runout (minutes)
+bench-collapse: setup plugin
+	$(PY) bench/bench_collapse.py
 
 ## bench: all benchmarks
 bench: bench-plugin bench-verification bench-silo bench-transient bench-study bench-filling bench-hopper

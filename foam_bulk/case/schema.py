@@ -9,9 +9,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
+
+from foam_bulk.case.keys import REQUIRED, Key, Setting, Source
+from foam_bulk.case.keys import at_least as _at_least
+from foam_bulk.case.keys import in_range as _range
+from foam_bulk.case.keys import nonneg as _nonneg
+from foam_bulk.case.keys import pos as _pos
 
 __all__ = ["LEVELS", "REQUIRED", "SPEC", "Key", "Setting", "Source", "default_value"]
 
@@ -19,64 +23,6 @@ __all__ = ["LEVELS", "REQUIRED", "SPEC", "Key", "Setting", "Source", "default_va
 #: (xfine and xxfine, about 30,000 and 120,000 cells in the paper silo, are for
 #: benchmarks: bench-silo --levels)
 LEVELS: dict[str, int] = {"coarse": 8, "medium": 16, "fine": 32, "xfine": 64, "xxfine": 128}
-
-Source = str
-
-
-@dataclass(frozen=True)
-class Setting:
-    """One value of a scene with its unit and where it came from."""
-
-    value: Any
-    unit: str
-    source: Source
-
-    def as_json(self) -> dict[str, Any]:
-        return {"value": self.value, "unit": self.unit, "source": self.source}
-
-
-@dataclass(frozen=True)
-class Key:
-    """One key of a scene: its type, unit (SI), default, allowed values and meaning.
-
-    ``default`` is :data:`REQUIRED`, a value, or None (the scene derives it, ``doc`` says
-    how); ``check`` tests a number, ``expect`` says in words what it allows.
-    """
-
-    kind: str  # "float", "int", "str", "bool", "cap"
-    unit: str = "-"
-    default: Any = None  # REQUIRED, a value, or None (derived)
-    choices: tuple[str, ...] = ()
-    check: Callable[[float], bool] | None = None
-    expect: str = ""
-    doc: str = ""
-
-
-#: the default of a key the scene must give
-REQUIRED = object()
-
-
-def _pos(x: float) -> bool:
-    return x > 0
-
-
-def _nonneg(x: float) -> bool:
-    return x >= 0
-
-
-def _range(low: float, high: float, *, low_open: bool = False, high_open: bool = False
-           ) -> Callable[[float], bool]:
-    """A check that x lies in [low, high], either end open when asked."""
-    def check(x: float) -> bool:
-        above = x > low if low_open else x >= low
-        below = x < high if high_open else x <= high
-        return above and below
-    return check
-
-
-def _at_least(low: float) -> Callable[[float], bool]:
-    return lambda x: x >= low
-
 
 #: the scene's keys: section -> key -> type, unit, default, check and what it means
 SPEC: dict[str, dict[str, Key]] = {
@@ -94,8 +40,9 @@ SPEC: dict[str, dict[str, Key]] = {
         ),
         "particle_size": Key(
             "float", "m", None, check=_pos, expect="> 0",
-            doc="particle size for Beverloo's discharge rate in the report; the outlet "
-            "must be at least 6 of them wide; default: none (no Beverloo rate)",
+            doc="particle size d_p: Beverloo's discharge rate in the report, the inertial "
+            "number of [model] rheology muI; the outlet must be at least 6 of them wide; "
+            "default: none (no Beverloo rate; muI needs it)",
         ),
     },
     "silo": {
@@ -130,6 +77,27 @@ SPEC: dict[str, dict[str, Key]] = {
             "radius, tangent to both walls; 0: a sharp corner",
         ),
     },
+    "column": {
+        "radius": Key(
+            "float", "m", REQUIRED, check=_pos, expect="> 0",
+            doc="in place of [silo]: the granular column's radius r0 (plane: its half "
+            "width), on a rough floor, collapsing in air (interFoam)",
+        ),
+        "height": Key(
+            "float", "m", REQUIRED, check=_pos, expect="> 0",
+            doc="the column's height h0 (to whole cells of r0/cells_radial); a = h0/r0",
+        ),
+        "domain_radius": Key(
+            "float", "m", None, check=_pos, expect="> 0",
+            doc="the domain's radius (plane: half width), more than radius; default: 1.4 "
+            "times Lube et al.'s runout, at least 2 radius",
+        ),
+        "shape": Key(
+            "str", "", "axisymmetric", choices=("axisymmetric", "plane"),
+            doc="axisymmetric: a round column, a wedge of 5 deg; plane: a slab per unit "
+            "depth (Lube et al. 2004's runout is the axisymmetric one)",
+        ),
+    },
     "mesh": {
         "level": Key(
             "str", "", "coarse", choices=tuple(LEVELS),
@@ -139,7 +107,8 @@ SPEC: dict[str, dict[str, Key]] = {
         ),
         "cells_radial": Key(
             "int", "cells", None, check=_at_least(2), expect=">= 2",
-            doc="cells from the axis to the wall; default: the level's",
+            doc="cells from the axis to the wall ([column]: across its radius r0); default: "
+            "the level's",
         ),
         "cells_shaft": Key(
             "int", "cells", None, check=_at_least(1), expect=">= 1",
@@ -184,6 +153,23 @@ SPEC: dict[str, dict[str, Key]] = {
             doc='the compressive cap (eq 4): "auto" switches it on where the state reaches '
             "it (scene.json says why), true or false force it (noted when against the "
             "estimate); a material without a cap needs it off",
+        ),
+        "rheology": Key(
+            "str", "", "drucker-prager", choices=("drucker-prager", "muI", "auto"),
+            doc="drucker-prager: the cone's slope tan(phi_beta) at any rate (eq 3); muI: it "
+            "grows with the inertial number I = gammaDot d_p/sqrt(p/rho_s) (Jop et al. 2006, "
+            "from mu_s = tan(phi_beta)/sqrt(3); needs [material] particle_size); auto: muI "
+            "where the scene's estimated I raises the friction by 5 % or more (scene.json "
+            "says why)",
+        ),
+        "mu_delta": Key(
+            "float", "-", 0.28, check=_nonneg, expect=">= 0",
+            doc="muI: Delta mu, the friction's rise from mu_s to its limit at large I "
+            "(Jop et al. 2006)",
+        ),
+        "inertial_number_i0": Key(
+            "float", "-", 0.4, check=_pos, expect="> 0",
+            doc="muI: I0, the inertial number of half the rise (Jop et al. 2006)",
         ),
         "eta": Key(
             "float", "Pa s", 10.0, check=_nonneg, expect=">= 0",
@@ -290,8 +276,10 @@ SPEC: dict[str, dict[str, Key]] = {
     },
     "solver": {
         "name": Key(
-            "str", "", "simpleFoam", choices=("simpleFoam", "pimpleFoam"),
-            doc="simpleFoam: steady, in iterations; pimpleFoam: transient, in s",
+            "str", "", "simpleFoam", choices=("simpleFoam", "pimpleFoam", "interFoam"),
+            doc="simpleFoam: steady, in iterations; pimpleFoam: transient, in s; interFoam: "
+            "transient, the powder and the air above it as two phases (VOF, [air]), the "
+            "powder's surface free",
         ),
         "iterations": Key(
             "int", "iterations", 8000, check=_at_least(1), expect=">= 1",
@@ -299,17 +287,19 @@ SPEC: dict[str, dict[str, Key]] = {
         ),
         "end_time": Key(
             "float", "s", 1.0, check=_pos, expect="> 0",
-            doc="pimpleFoam: the run's end (foam-bulk run stops once the discharge is steady)",
+            doc="pimpleFoam, interFoam: the run's end (foam-bulk run stops once the discharge "
+            "is steady)",
         ),
         "delta_t": Key(
             "float", "s", None, check=_pos, expect="> 0",
-            doc="pimpleFoam: the time step; default: Courant 0.5 at the outlet's mean "
-            "velocity, at most a tenth of the run (outer_correctors 1: 0.5 dx_min^2/nuMax)",
+            doc="pimpleFoam (interFoam: the first step, then maxCo 0.5): the time step; "
+            "default: Courant 0.5 at the outlet's mean velocity, at most a tenth of the run "
+            "(outer_correctors 1: 0.5 dx_min^2/nuMax)",
         ),
         "write_interval": Key(
             "float", "", None, check=_pos, expect="> 0",
-            doc="iterations (simpleFoam) or s (pimpleFoam) between written times; default: "
-            "a tenth of the run",
+            doc="iterations (simpleFoam) or s (pimpleFoam, interFoam) between written times; "
+            "default: a tenth of the run",
         ),
         "tolerance": Key(
             "float", "-", 1e-5, check=_range(0, 1, low_open=True, high_open=True),
@@ -330,8 +320,8 @@ SPEC: dict[str, dict[str, Key]] = {
         ),
         "outer_correctors": Key(
             "int", "", 100, check=_at_least(1), expect=">= 1",
-            doc="pimpleFoam: the most outer (PIMPLE) iterations of a step, each step "
-            "converged to the tolerance; 1 is PISO",
+            doc="pimpleFoam, interFoam: the most outer (PIMPLE) iterations of a step, each "
+            "step converged to the tolerance; 1 is PISO",
         ),
         "processors": Key(
             "int", "", 1, check=_at_least(1), expect=">= 1",
@@ -346,6 +336,17 @@ SPEC: dict[str, dict[str, Key]] = {
             "bool", "", True,
             doc="converge the coarser mesh levels first (written into CASE/sequence) and "
             "start from their solution",
+        ),
+    },
+    "air": {
+        "density": Key(
+            "float", "kg/m3", 1.2, check=_pos, expect="> 0",
+            doc="interFoam: the air's density; its hydrostatic pressure is kept out of the "
+            "powder's yield stress (plug-in rhoAmbient)",
+        ),
+        "viscosity": Key(
+            "float", "Pa s", 1.8e-5, check=_pos, expect="> 0",
+            doc="interFoam: the air's dynamic viscosity (Newtonian)",
         ),
     },
     "load": {

@@ -12,11 +12,13 @@ from pathlib import Path
 from typing import Any, Literal
 
 from foam_bulk.case.geometry import MeshCounts, SiloGeometry
+from foam_bulk.case.rheology import Rheology
 from foam_bulk.case.schema import SPEC, Setting
 from foam_bulk.model import janssen
 from foam_bulk.model.material import Material, pe_range
 
 __all__ = [
+    "AirSettings",
     "FillingSettings",
     "ModelSettings",
     "OutletSettings",
@@ -42,6 +44,8 @@ class ModelSettings:
     length_scale: float  # m: eq 2 with max(local, smoothed over it) (plug-in lengthScale)
     nu_relax_min: float  # adaptive relaxation down to it (plug-in nuRelaxMin); nu_relax: off
     nu_relax_stall: int  # iterations of a stall before it starts (plug-in nuRelaxStall)
+    #: the cone's slope: rate-independent (the default) or mu(I) ([model] rheology)
+    rheology: Rheology
 
 
 @dataclass(frozen=True)
@@ -68,7 +72,7 @@ class OutletSettings:
 class SolverSettings:
     """Solver, run length, tolerances and processors."""
 
-    name: Literal["simpleFoam", "pimpleFoam", "bulkStressFoam"]
+    name: Literal["simpleFoam", "pimpleFoam", "interFoam", "bulkStressFoam"]
     end_time: float  # iterations (simpleFoam, bulkStressFoam) or s (pimpleFoam)
     delta_t: float  # 1 (simpleFoam) or s
     write_interval: float  # iterations or s
@@ -83,8 +87,26 @@ class SolverSettings:
 
     @property
     def steady(self) -> bool:
-        """In iterations (simpleFoam, bulkStressFoam), not in time (pimpleFoam)."""
-        return self.name != "pimpleFoam"
+        """In iterations (simpleFoam, bulkStressFoam), not in time (pimpleFoam, interFoam)."""
+        return self.name not in ("pimpleFoam", "interFoam")
+
+    @property
+    def two_phase(self) -> bool:
+        """Powder and air (interFoam, VOF), not the powder alone."""
+        return self.name == "interFoam"
+
+
+@dataclass(frozen=True)
+class AirSettings:
+    """The air above and around the powder (interFoam): Newtonian."""
+
+    density: float  # kg/m3
+    viscosity: float  # Pa s
+
+    @property
+    def nu(self) -> float:
+        """Kinematic viscosity [m2/s]."""
+        return self.viscosity / self.density
 
 
 @dataclass(frozen=True)
@@ -124,6 +146,8 @@ class Scene:
     filling: FillingSettings | None = None
     #: a filling case whose p becomes the discharge's initial p_e ([load] initial_state)
     initial_state: Path | None = None
+    #: the air of a two-phase (interFoam) scene; None for the powder alone
+    air: AirSettings | None = None
 
     def as_json(self) -> dict[str, Any]:
         """The content of ``scene.json``: every value, its unit and source; the model parts."""

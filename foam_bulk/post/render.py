@@ -45,6 +45,7 @@ __all__ = ["RENDER_NAME", "render_section"]
 RENDER_NAME = "section.png"
 _NAN_GREY = "0.6"
 _DPI = 130
+_ALPHA = "alpha.powder"  # interFoam's powder fraction (case.two_phase.PHASE)
 
 Array = NDArray[np.float64]
 
@@ -60,6 +61,8 @@ class Section:
     u_x: Array  # m/s, in the section (mirrored: the sign of x flipped)
     u_z: Array
     speed_ratio: Array  # the speed over the section's mean velocity (NaN: unknown)
+    #: the powder's volume fraction (interFoam), None for one phase
+    alpha: Array | None = None
 
 
 def _cut(rep: Report) -> Any:
@@ -89,6 +92,8 @@ def section(rep: Report) -> Section:
     ratio = (np.asarray(half.cell_data["speed_ratio"], dtype=float)
              if "speed_ratio" in half.cell_data else np.full(len(speed), np.nan))
     centres = np.array([p.mean(axis=0) for p in polygons])
+    alpha = (np.asarray(half.cell_data[_ALPHA], dtype=float)
+             if _ALPHA in half.cell_data.keys() else None)
     mirrored = [p * np.array([-1.0, 1.0]) for p in polygons]
     return Section(
         polygons=polygons + mirrored,
@@ -98,7 +103,20 @@ def section(rep: Report) -> Section:
         u_x=np.concatenate([u[:, 0], -u[:, 0]]),
         u_z=np.concatenate([u[:, 2], u[:, 2]]),
         speed_ratio=np.concatenate([ratio, ratio]),
+        alpha=None if alpha is None else np.concatenate([alpha, alpha]),
     )
+
+
+def _free_surface(ax: Axes, sec: Section) -> None:
+    """The powder's free surface, alpha = 0.5 between the cell centres (interFoam)."""
+    if sec.alpha is None:
+        return
+    ok = np.isfinite(sec.alpha)
+    if ok.sum() < 3 or sec.alpha[ok].min() >= 0.5 or sec.alpha[ok].max() <= 0.5:
+        return
+    tri = Triangulation(sec.centres[ok, 0], sec.centres[ok, 1])
+    ax.tricontour(tri, sec.alpha[ok], levels=[0.5], colors="w", linewidths=1.4,
+                  linestyles="--")
 
 
 def _outline(rep: Report) -> Array:
@@ -170,6 +188,7 @@ def _stress_panel(fig: Figure, ax: Axes, rep: Report, sec: Section) -> None:
     hi = _nice_top(float(finite.max())) if finite.size else 1.0
     norm = Normalize(lo, hi)
     grey = _cells(ax, sec, sec.sigma_kPa, norm, "viridis")
+    _free_surface(ax, sec)
     _frame(ax, rep)
     ax.set_ylabel("height above the outlet z [m]")
     ax.set_title("vertical stress" + _grey_note(grey), fontsize=12)
@@ -259,6 +278,7 @@ def _speed_panel(fig: Figure, ax: Axes, rep: Report, sec: Section) -> None:
     grey = _cells(ax, sec, sec.speed_m_s * scale, norm, "magma")
     _streamlines(ax, rep, sec)
     _stagnant(ax, rep, sec)
+    _free_surface(ax, sec)
     _frame(ax, rep)
     over = peak > top * (1 + 1e-9)
     ax.set_title("speed, streamlines" + _stagnant_note(rep, sec) + _grey_note(grey),
