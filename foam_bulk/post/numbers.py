@@ -28,6 +28,7 @@ from numpy.typing import NDArray
 from foam_bulk.post.column_numbers import ColumnNumbers
 from foam_bulk.post.loads import STATIONARY_CHANGE, SWITCH_ZONE_DIAMETERS
 from foam_bulk.post.numbers_en1991 import (
+    BeverlooNumbers,
     En1991AtTransition,
     En1991Numbers,
     LoadCase,
@@ -86,18 +87,6 @@ class WriteChange(Record):
     stationary: bool = key("-", "every change within threshold over at least min_steps")
     threshold: float = key("-", "the largest change that counts as stationary")
     min_steps: int = key("-", "the fewest steps between the writes that can tell")
-
-
-@dataclass(frozen=True)
-class BeverlooNumbers(Record):
-    """Beverloo's discharge rate and whether its conditions hold."""
-
-    C: float = key("-", "Beverloo's discharge coefficient")
-    k: float = key("-", "Beverloo's particle-size factor")
-    particle_size_m: float | None = key("m", "the particle size d (null: none given)")
-    outlet_diameter_m: float = key("m", "the outlet's diameter (a slot's width)")
-    valid: bool = key("-", "all of Beverloo's conditions hold")
-    notes: list[str] = key("", "each condition that does not hold")
 
 
 @dataclass(frozen=True)

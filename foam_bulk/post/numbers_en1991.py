@@ -1,4 +1,5 @@
-"""report.json's records of EN 1991-4's shaft loads and of filling against discharge.
+"""report.json's records of EN 1991-4's shaft loads, Beverloo's rate, and of filling against
+discharge.
 
 Records of :class:`foam_bulk.post.numbers.ReportNumbers` (which re-exports them).
 """
@@ -13,9 +14,22 @@ from numpy.typing import NDArray
 
 from foam_bulk.post.record import Record, key
 
-__all__ = ["En1991AtTransition", "En1991Numbers", "LoadCase", "LoadCaseComparison"]
+__all__ = ["BeverlooNumbers", "En1991AtTransition", "En1991Numbers", "LoadCase",
+           "LoadCaseComparison"]
 
 Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class BeverlooNumbers(Record):
+    """Beverloo's discharge rate and whether its conditions hold."""
+
+    C: float = key("-", "Beverloo's discharge coefficient")
+    k: float = key("-", "Beverloo's particle-size factor")
+    particle_size_m: float | None = key("m", "the particle size d (null: none given)")
+    outlet_diameter_m: float = key("m", "the outlet's diameter (a slot's width)")
+    valid: bool = key("-", "all of Beverloo's conditions hold")
+    notes: list[str] = key("", "each condition that does not hold")
 
 
 @dataclass(frozen=True)
