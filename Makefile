@@ -75,8 +75,13 @@ bench-transient: setup plugin
 bench-study: setup plugin
 	$(PY) bench/bench_study.py
 
+## bench-discharge: a silo's gravity discharge against Beverloo: 3 outlets, hourglass, nuMax (about 20 min, one core)
+.PHONY: bench-discharge
+bench-discharge: setup plugin
+	$(PY) bench/bench_discharge.py build/bench-discharge
+
 ## bench: all benchmarks
-bench: bench-plugin bench-verification bench-silo bench-transient bench-study
+bench: bench-plugin bench-verification bench-silo bench-transient bench-study bench-discharge
 
 clean:
 	rm -rf build/lib src/DruckerPragerCapViscosity/Make/linux64* src/DruckerPragerCapViscosity/lnInclude

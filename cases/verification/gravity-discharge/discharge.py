@@ -50,7 +50,7 @@ from foam_bulk.model.material import tan_phi_beta_of_phi_i
 from foam_bulk.openfoam import run_env
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import rates  # noqa: E402
+import rates
 
 TEMPLATE = Path(__file__).resolve().parent
 WEDGE_HALF_ANGLE = math.radians(2.5)
@@ -161,9 +161,10 @@ def _set(path: Path, keys: tuple[str, ...], value: Any) -> None:
 
 
 def write_case(dest: Path, geom: Geometry, sand: Sand, end_time: float = 1.0,
-               coeffs: dict[str, Any] | None = None, rho_air: float = 1.2) -> Path:
+               coeffs: dict[str, Any] | None = None, rho_air: float = 1.2,
+               max_co: float | None = None) -> Path:
     """Copy the case to ``dest`` (a fresh folder) for the geometry and the sand (its
-    coefficients, then ``coeffs`` over them)."""
+    coefficients, then ``coeffs`` over them); max_co: maxCo and maxAlphaCo."""
     if dest.exists():
         shutil.rmtree(dest)
     shutil.copytree(TEMPLATE, dest, ignore=shutil.ignore_patterns("*.py", "__pycache__"))
@@ -180,6 +181,9 @@ def write_case(dest: Path, geom: Geometry, sand: Sand, end_time: float = 1.0,
     control = dest / "system" / "controlDict"
     _set(control, ("endTime",), end_time)
     _set(control, ("writeInterval",), max(end_time / 5, 0.05))
+    if max_co is not None:
+        _set(control, ("maxCo",), max_co)
+        _set(control, ("maxAlphaCo",), max_co)
     return dest
 
 
@@ -204,18 +208,18 @@ def history(case: Path, name: Path) -> np.ndarray:
 
 
 def is_empty(case: Path, empty_share: float = 0.01, window: float = 0.05) -> bool:
-    """The silo's powder below empty_share of its fill, or (after 4 windows) the outflow
-    over the last window below empty_share of its peak window's."""
+    """The silo's powder below empty_share of its fill, or (after 0.3 s) the outflow over
+    each of the last two windows below empty_share of the largest window's."""
     silo = history(case, SILO_FILE)
     if len(silo) < 10 or silo[0, 1] <= 0:
         return False
     if silo[-1, 1] < empty_share * silo[0, 1]:
         return True
     flux = history(case, FLUX_FILE)
-    if len(flux) < 10 or flux[-1, 0] - flux[0, 0] < 4 * window:
+    if len(flux) < 10 or flux[-1, 0] < 0.3:
         return False
     rate = rates.binned(flux[:, 0], flux[:, 1], window)[:, 1]
-    return bool(rate.max() > 0 and rate[-1] < empty_share * rate.max())
+    return bool(rate.max() > 0 and np.all(rate[-2:] < empty_share * rate.max()))
 
 
 @dataclass
@@ -288,14 +292,16 @@ def measure(case: Path, geom: Geometry, sand: Sand, bin_width: float = 0.02,
 
 def discharge(dest: Path, d_o: float, cells: int = 8, fill_ratio: float = 1.5,
               silo_ratio: float = 4.0, end_time: float = 1.0, sand: Sand | None = None,
-              coeffs: dict[str, Any] | None = None, bin_width: float = 0.02) -> dict[str, Any]:
+              coeffs: dict[str, Any] | None = None, bin_width: float = 0.02,
+              max_co: float | None = None) -> dict[str, Any]:
     """Write, run and measure one discharge; the measurements as a JSON-able dict."""
     sand = sand or Sand()
     geom = geometry(d_o, cells, silo_ratio, fill_ratio)
-    case = write_case(dest, geom, sand, end_time, coeffs)
+    case = write_case(dest, geom, sand, end_time, coeffs, max_co=max_co)
     result = run(case)
     return {"outlet_m": d_o, "outlet_over_d": d_o / sand.d, "cells": geom.cells,
             "geometry": asdict(geom), "sand": asdict(sand), "coeffs": coeffs or {},
+            "max_co": max_co,
             "run": asdict(result), **measure(case, geom, sand, bin_width)}
 
 

@@ -30,7 +30,7 @@ def binned(t: np.ndarray, q: np.ndarray, width: float) -> np.ndarray:
     if t.size < 2:
         return np.zeros((0, 2))
     cumulative = np.concatenate([[0.0], np.cumsum(0.5 * (q[1:] + q[:-1]) * np.diff(t))])
-    n = int(math.floor((t[-1] - t[0]) / width + 1e-9))
+    n = math.floor((t[-1] - t[0]) / width + 1e-9)
     edges = t[0] + width * np.arange(n + 1)
     at = np.interp(edges, t, cumulative)
     return np.column_stack([0.5 * (edges[1:] + edges[:-1]), np.diff(at) / width])
