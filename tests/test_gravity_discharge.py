@@ -77,6 +77,13 @@ def test_binned_linear_history_is_exact() -> None:
     np.testing.assert_allclose(out[:, 1], 3.0 * out[:, 0], rtol=1e-9)
 
 
+def test_loss_rate_of_a_linear_drain() -> None:
+    t = np.sort(np.concatenate([[0.0, 1.0], np.random.default_rng(1).uniform(0, 1, 200)]))
+    out = rates.loss_rate(t, 5.0 - 0.7 * t, 0.05)
+    assert out.shape == (20, 2)
+    np.testing.assert_allclose(out[:, 1], 0.7, rtol=1e-9)
+
+
 def test_steady_plateau_between_jumps() -> None:
     width = 0.02
     t = (np.arange(60) + 0.5) * width

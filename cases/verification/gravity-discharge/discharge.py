@@ -6,13 +6,16 @@ of half angle 2.5 deg about the z axis) of diameter D_s = ``silo_ratio`` D_o, fi
 dry sand at rest to h_fill = ``fill_ratio`` D_s, its flat rough floor (z = 0) open in
 r < D_o/2: a free outlet at p = 0 (prghTotalPressure), the powder's outflow free, no
 backflow; square cells of (D_o/2)/``cells``, a little air above the fill, open to the
-atmosphere at p_rgh = 0. The run starts from the filled state at
+atmosphere at p_rgh = 0. With ``receiver``, the outlet is instead a nozzle through a floor
+2 cells thick into a chamber of air as wide as the silo and D_o deep, whose bottom is the
+free outlet. The run starts from the filled state at
 rest and stops at the end time, or once the silo is empty (its powder volume below 1 % of
 the fill, or the outflow below 1 % of its peak: the dead zones of a flat floor stay).
 
 Measured (function objects, every time step):
-- the mass flow rate out through the outlet: rho_b times interFoam's powder flux
-  alphaPhi0.powder summed over the patch, times 2 pi / wedge angle;
+- the mass flow rate through the outlet: the loss of the powder in the silo (z > 0) in
+  bins, times rho_b and 2 pi / wedge angle; and the outflow through the patch outlet
+  (interFoam's powder flux alphaPhi0.powder summed), the same without a receiver;
   its history in bins of ``bin_width`` [[t_s, kg_s], ...];
 - the fill level: the powder's volume in the silo (z > 0) over the silo's cross-section
   (a mean height; the crater above the outlet lowers the axis faster);
@@ -26,6 +29,7 @@ W = C rho_b sqrt(g) (D_o - k d)^(5/2), C = 0.58, k = 1.5.
 Command line (one run, its measurements as JSON on stdout)::
 
     python discharge.py DEST --outlet 0.025 [--cells 8] [--fill 1.5] [--end-time 1.0]
+        [--receiver] [--max-co 0.2] [--set nuMax=0.1]
 """
 
 from __future__ import annotations
@@ -91,6 +95,9 @@ class Geometry:
     n: int
     n_wall: int
     n_silo: int
+    #: receiver: a floor n_floor cells thick, a chamber of air n_chamber cells deep below
+    n_floor: int = 0
+    n_chamber: int = 0
 
     @property
     def dx(self) -> float:
@@ -98,14 +105,15 @@ class Geometry:
 
     @property
     def cells(self) -> int:
-        return (self.n + self.n_wall) * self.n_silo
+        return ((self.n + self.n_wall) * (self.n_silo + self.n_chamber)
+                + self.n * self.n_floor)
 
 
 def geometry(d_o: float, cells: int = 8, silo_ratio: float = 4.0,
-             fill_ratio: float = 1.5) -> Geometry:
+             fill_ratio: float = 1.5, receiver: bool = False) -> Geometry:
     """The silo for an outlet of diameter d_o [m] with ``cells`` across its radius:
     D_s = silo_ratio D_o, h_fill = fill_ratio D_s (whole cells), cells/2 cells of air
-    above it."""
+    above it; with a receiver, a floor of 2 cells and a chamber of air D_o deep below."""
     dx = d_o / 2 / cells
     n_wall = silo_ratio * cells - cells
     n_fill = fill_ratio * silo_ratio * 2 * cells
@@ -115,7 +123,38 @@ def geometry(d_o: float, cells: int = 8, silo_ratio: float = 4.0,
         raise ValueError(msg)
     n_silo = round(n_fill) + max(2, cells // 2)
     return Geometry(d_o, silo_ratio * d_o, round(n_fill) * dx, n_silo * dx, cells,
-                    round(n_wall), n_silo)
+                    round(n_wall), n_silo, 2 if receiver else 0, 2 * cells if receiver else 0)
+
+
+def _chamber(geom: Geometry) -> tuple[str, str, str]:
+    """Vertices, blocks and the patches' extra faces of the receiver: the outlet a
+    nozzle through a floor n_floor cells thick, into a chamber as wide as the silo whose
+    bottom is open."""
+    if not geom.n_chamber:
+        return "", "", ""
+    c, s = math.cos(WEDGE_HALF_ANGLE), math.sin(WEDGE_HALF_ANGLE)
+    r_o, r_s = geom.d_o / 2, geom.d_s / 2
+    z1, z2 = -geom.n_floor * geom.dx, -(geom.n_floor + geom.n_chamber) * geom.dx
+    vertices = "".join(f"    (0 0 {z})\n    ({r_o * c} {-r_o * s} {z}) ({r_o * c} {r_o * s} {z})\n"
+                       f"    ({r_s * c} {-r_s * s} {z}) ({r_s * c} {r_s * s} {z})\n"
+                       for z in (z1, z2))
+    n, nw, nf, nc = geom.n, geom.n_wall, geom.n_floor, geom.n_chamber
+    blocks = (f"    hex (10 11 12 10 0 1 2 0) nozzle ({n} 1 {nf}) simpleGrading (1 1 1)\n"
+              f"    hex (15 16 17 15 10 11 12 10) chamber ({n} 1 {nc}) simpleGrading (1 1 1)\n"
+              f"    hex (16 18 19 17 11 13 14 12) chamber ({nw} 1 {nc}) simpleGrading (1 1 1)\n")
+    return vertices, blocks, ""
+
+
+def _patches(geom: Geometry) -> dict[str, str]:
+    """Faces of each patch, without or with the receiver."""
+    if not geom.n_chamber:
+        return {"floor": "(1 2 4 3)", "siloWall": "(3 4 9 8)", "outlet": "(0 2 1 0)",
+                "front": "(0 1 6 5) (1 3 8 6)", "back": "(0 5 7 2) (2 7 9 4)"}
+    return {"floor": "(1 2 4 3) (11 12 2 1) (11 13 14 12)",
+            "siloWall": "(3 4 9 8) (18 19 14 13)",
+            "outlet": "(15 17 16 15) (16 17 19 18)",
+            "front": "(0 1 6 5) (1 3 8 6) (10 11 1 0) (15 16 11 10) (16 18 13 11)",
+            "back": "(0 5 7 2) (2 7 9 4) (10 0 2 12) (15 10 12 17) (17 12 14 19)"}
 
 
 def block_mesh(geom: Geometry) -> str:
@@ -129,6 +168,8 @@ def block_mesh(geom: Geometry) -> str:
                 f"    ({r_s * c} {-r_s * s} {z}) ({r_s * c} {r_s * s} {z})\n")
 
     n, nw, ns = geom.n, geom.n_wall, geom.n_silo
+    more_vertices, more_blocks, _ = _chamber(geom)
+    faces = _patches(geom)
     return f"""FoamFile
 {{
     version 2.0; format ascii; class dictionary; object blockMeshDict;
@@ -137,25 +178,25 @@ def block_mesh(geom: Geometry) -> str:
 scale 1;
 vertices
 (
-{ring(0.0)}{ring(geom.height)});
+{ring(0.0)}{ring(geom.height)}{more_vertices});
 blocks
 (
     hex (0 1 2 0 5 6 7 5) silo ({n} 1 {ns}) simpleGrading (1 1 1)
     hex (1 3 4 2 6 8 9 7) silo ({nw} 1 {ns}) simpleGrading (1 1 1)
-);
+{more_blocks});
 boundary
 (
-    floor      {{ type wall;  faces ((1 2 4 3)); }}
-    siloWall   {{ type wall;  faces ((3 4 9 8)); }}
+    floor      {{ type wall;  faces ({faces["floor"]}); }}
+    siloWall   {{ type wall;  faces ({faces["siloWall"]}); }}
     atmosphere {{ type patch; faces ((5 6 7 5) (6 8 9 7)); }}
-    outlet     {{ type patch; faces ((0 2 1 0)); }}
-    front      {{ type wedge; faces ((0 1 6 5) (1 3 8 6)); }}
-    back       {{ type wedge; faces ((0 5 7 2) (2 7 9 4)); }}
+    outlet     {{ type patch; faces ({faces["outlet"]}); }}
+    front      {{ type wedge; faces ({faces["front"]}); }}
+    back       {{ type wedge; faces ({faces["back"]}); }}
 );
 """
 
 
-def _set(path: Path, keys: tuple[str, ...], value: Any) -> None:
+def _set(path: Path, keys: tuple[str, *tuple[str, ...]], value: Any) -> None:
     with FoamFile(path) as f:
         f[keys] = value
 
@@ -269,7 +310,10 @@ def measure(case: Path, geom: Geometry, sand: Sand, bin_width: float = 0.02,
     silo = history(case, SILO_FILE)
     t = np.concatenate([[0.0], flux[:, 0]])
     w = np.concatenate([[0.0], flux[:, 1]]) * sand.rho_b * WEDGE_FACTOR
-    rate = rates.binned(t, w, bin_width)
+    # the silo's loss: the outflow through the outlet in the floor, also with a receiver
+    rate = rates.loss_rate(np.concatenate([[0.0], silo[:, 0]]),
+                           np.concatenate([[silo[0, 1]], silo[:, 1]]) * sand.rho_b
+                           * WEDGE_FACTOR, bin_width)
     level = silo[:, 1] / silo[0, 1] * geom.h_fill
     fill = rates.binned(np.concatenate([[0.0], silo[:, 0]]),
                         np.concatenate([[geom.h_fill], level]), bin_width)
@@ -293,10 +337,10 @@ def measure(case: Path, geom: Geometry, sand: Sand, bin_width: float = 0.02,
 def discharge(dest: Path, d_o: float, cells: int = 8, fill_ratio: float = 1.5,
               silo_ratio: float = 4.0, end_time: float = 1.0, sand: Sand | None = None,
               coeffs: dict[str, Any] | None = None, bin_width: float = 0.02,
-              max_co: float | None = None) -> dict[str, Any]:
+              max_co: float | None = None, receiver: bool = False) -> dict[str, Any]:
     """Write, run and measure one discharge; the measurements as a JSON-able dict."""
     sand = sand or Sand()
-    geom = geometry(d_o, cells, silo_ratio, fill_ratio)
+    geom = geometry(d_o, cells, silo_ratio, fill_ratio, receiver)
     case = write_case(dest, geom, sand, end_time, coeffs, max_co=max_co)
     result = run(case)
     return {"outlet_m": d_o, "outlet_over_d": d_o / sand.d, "cells": geom.cells,
@@ -321,12 +365,16 @@ def main() -> None:
     parser.add_argument("--silo", type=float, default=4.0, help="D_s / D_o")
     parser.add_argument("--end-time", type=float, default=1.0, help="[s]")
     parser.add_argument("--d", type=float, default=1e-3, help="particle size [m]")
+    parser.add_argument("--receiver", action="store_true",
+                        help="a chamber of air below a floor of 2 cells, its bottom open")
+    parser.add_argument("--max-co", type=float, help="maxCo and maxAlphaCo")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="a DruckerPragerCapCoeffs entry")
     args = parser.parse_args()
     coeffs = {k: _value(v) for k, _, v in (s.partition("=") for s in args.set)}
     result = discharge(args.dest, args.outlet, args.cells, args.fill, args.silo,
-                       args.end_time, Sand(d=args.d), coeffs)
+                       args.end_time, Sand(d=args.d), coeffs, max_co=args.max_co,
+                       receiver=args.receiver)
     print(json.dumps(result, indent=2))
 
 

@@ -36,6 +36,18 @@ def binned(t: np.ndarray, q: np.ndarray, width: float) -> np.ndarray:
     return np.column_stack([0.5 * (edges[1:] + edges[:-1]), np.diff(at) / width])
 
 
+def loss_rate(t: np.ndarray, v: np.ndarray, width: float) -> np.ndarray:
+    """Rows (bin centre [s], -(v(end) - v(start))/width) of a content history v(t)
+    (linear between samples), bins of ``width`` [s] from t[0]; the last, incomplete bin
+    is dropped."""
+    if t.size < 2:
+        return np.zeros((0, 2))
+    n = math.floor((t[-1] - t[0]) / width + 1e-9)
+    edges = t[0] + width * np.arange(n + 1)
+    return np.column_stack([0.5 * (edges[1:] + edges[:-1]),
+                            -np.diff(np.interp(edges, t, v)) / width])
+
+
 @dataclass(frozen=True)
 class Steady:
     """The steady part of a rate history: start and end [s] (bin edges), the mean rate
