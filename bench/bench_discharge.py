@@ -58,6 +58,14 @@ def matrix() -> dict[str, dict[str, Any]]:
         if name != "D25":
             runs[f"{name}-scaled"] = {"d_o": d_o, "end_time": 1.0,
                                       "coeffs": {"nuMax": round(scaled_nu_max(d_o), 5)}}
+    # a chamber of air below the outlet (a floor 2 cells thick), which air reaches the
+    # arch from
+    for name, d_o in OUTLETS.items():
+        runs[f"R-{name}"] = {"d_o": d_o, "end_time": 0.6, "receiver": True}
+    runs["R-D25-fill1"] = {"d_o": 0.025, "fill_ratio": 1.0, "end_time": 0.6, "receiver": True}
+    runs["R-D25-fill2"] = {"d_o": 0.025, "fill_ratio": 2.0, "end_time": 0.6, "receiver": True}
+    runs["R-D25-nuMax1"] = {"d_o": 0.025, "end_time": 0.3, "receiver": True,
+                            "coeffs": {"nuMax": 1.0}}
     return runs
 
 
@@ -112,7 +120,8 @@ def _fits(results: dict[str, dict[str, Any]]) -> list[str]:
     lines = _series_fit("nuMax 0.1 m2/s", steady(list(OUTLETS)))
     lines += _series_fit("nuMax scaled with D_o^(3/2)", steady(["D15-scaled", "D25",
                                                                  "D45-scaled"]))
-    for d in ("D25", "D45"):
+    lines += _series_fit("receiver, nuMax 0.1 m2/s", steady([f"R-{n}" for n in OUTLETS]))
+    for d in ("D25", "D45", "R-D25"):
         a, b = results.get(f"{d}-fill1"), results.get(f"{d}-fill2")
         if a and b and a.get("steady_rate_kg_s") and b.get("steady_rate_kg_s"):
             wa, wb = a["steady_rate_kg_s"], b["steady_rate_kg_s"]

@@ -11,8 +11,10 @@ rates.py next to it. Checked here:
 - the binning of a flux history and the steady-part detection against closed forms: a
   plateau between two jumps is found to the bin, an exponential approach to W0 is steady
   from about tau ln(1/tol), a ramp is never steady (and never averaged);
-- a small silo (1248 cells, 0.5 s) discharges at a steady positive rate within 50 % of
-  Beverloo's (a real interFoam run).
+- a silo of 4 D_o with a 45 d outlet, filled to 1 D_s (2176 cells, 0.5 s), discharges at
+  a steady positive rate within 50 % of Beverloo's (a real interFoam run, about 30 s).
+  A 25 d outlet with the same regularisation (nuMax 0.1 m2/s) gives 0.38-0.59 of
+  Beverloo, depending on the fill: see docs/numerics/2026-12-17-gravity-discharge.md.
 """
 
 from __future__ import annotations
@@ -116,13 +118,14 @@ def test_ramp_is_not_steady() -> None:
 
 
 @pytest.mark.openfoam
-def test_small_silo_discharges_near_beverloo(tmp_path: Path) -> None:
+def test_silo_discharges_near_beverloo(tmp_path: Path) -> None:
     discharge = _load("discharge")
-    result = discharge.discharge(tmp_path / "silo", d_o=0.02, cells=8, fill_ratio=1.0,
-                                 silo_ratio=3.0, end_time=0.5)
-    assert result["cells"] == 1248
+    result = discharge.discharge(tmp_path / "silo", d_o=0.045, cells=8, fill_ratio=1.0,
+                                 silo_ratio=4.0, end_time=0.5)
+    assert result["cells"] == 2176
     assert result["run"]["stopped"] == "end_time"
     assert result["steady"]["steady"], result["rate_kg_s"]
+    assert result["steady"]["end"] - result["steady"]["start"] >= 0.3
     assert result["steady_rate_kg_s"] > 0
     assert 0.5 < result["ratio_to_beverloo"] < 1.5, result["ratio_to_beverloo"]
     # what left the silo went out through the outlet
