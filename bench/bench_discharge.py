@@ -48,7 +48,7 @@ def matrix() -> dict[str, dict[str, Any]]:
     for nu_max in (0.01, 0.03, 0.3, 1.0):
         runs[f"D25-nuMax{nu_max:g}"] = {"d_o": 0.025, "end_time": 0.6,
                                         "coeffs": {"nuMax": nu_max}}
-    runs["D25-co0.5"] = {"d_o": 0.025, "end_time": 0.6, "max_co": 0.5}
+    runs["D25-co0.5"] = {"d_o": 0.025, "end_time": 0.6, "max_co": 0.5, "max_delta_t": 2e-3}
     runs["D25-c12"] = {"d_o": 0.025, "cells": 12, "end_time": 0.6}
     runs["D45-fill1"] = {"d_o": 0.045, "fill_ratio": 1.0, "end_time": 1.0}
     runs["D45-fill2"] = {"d_o": 0.045, "fill_ratio": 2.0, "end_time": 1.0}
@@ -66,6 +66,8 @@ def matrix() -> dict[str, dict[str, Any]]:
     runs["R-D25-fill2"] = {"d_o": 0.025, "fill_ratio": 2.0, "end_time": 0.6, "receiver": True}
     runs["R-D25-nuMax1"] = {"d_o": 0.025, "end_time": 0.3, "receiver": True,
                             "coeffs": {"nuMax": 1.0}}
+    runs["R-D25-nuMax0.3"] = {"d_o": 0.025, "end_time": 0.3, "receiver": True,
+                              "coeffs": {"nuMax": 0.3}}
     return runs
 
 

@@ -203,9 +203,10 @@ def _set(path: Path, keys: tuple[str, *tuple[str, ...]], value: Any) -> None:
 
 def write_case(dest: Path, geom: Geometry, sand: Sand, end_time: float = 1.0,
                coeffs: dict[str, Any] | None = None, rho_air: float = 1.2,
-               max_co: float | None = None) -> Path:
+               max_co: float | None = None, max_delta_t: float | None = None) -> Path:
     """Copy the case to ``dest`` (a fresh folder) for the geometry and the sand (its
-    coefficients, then ``coeffs`` over them); max_co: maxCo and maxAlphaCo."""
+    coefficients, then ``coeffs`` over them); max_co: maxCo and maxAlphaCo;
+    max_delta_t: maxDeltaT [s]."""
     if dest.exists():
         shutil.rmtree(dest)
     shutil.copytree(TEMPLATE, dest, ignore=shutil.ignore_patterns("*.py", "__pycache__"))
@@ -225,6 +226,8 @@ def write_case(dest: Path, geom: Geometry, sand: Sand, end_time: float = 1.0,
     if max_co is not None:
         _set(control, ("maxCo",), max_co)
         _set(control, ("maxAlphaCo",), max_co)
+    if max_delta_t is not None:
+        _set(control, ("maxDeltaT",), max_delta_t)
     return dest
 
 
@@ -337,15 +340,17 @@ def measure(case: Path, geom: Geometry, sand: Sand, bin_width: float = 0.02,
 def discharge(dest: Path, d_o: float, cells: int = 8, fill_ratio: float = 1.5,
               silo_ratio: float = 4.0, end_time: float = 1.0, sand: Sand | None = None,
               coeffs: dict[str, Any] | None = None, bin_width: float = 0.02,
-              max_co: float | None = None, receiver: bool = False) -> dict[str, Any]:
+              max_co: float | None = None, receiver: bool = False,
+              max_delta_t: float | None = None) -> dict[str, Any]:
     """Write, run and measure one discharge; the measurements as a JSON-able dict."""
     sand = sand or Sand()
     geom = geometry(d_o, cells, silo_ratio, fill_ratio, receiver)
-    case = write_case(dest, geom, sand, end_time, coeffs, max_co=max_co)
+    case = write_case(dest, geom, sand, end_time, coeffs, max_co=max_co,
+                      max_delta_t=max_delta_t)
     result = run(case)
     return {"outlet_m": d_o, "outlet_over_d": d_o / sand.d, "cells": geom.cells,
             "geometry": asdict(geom), "sand": asdict(sand), "coeffs": coeffs or {},
-            "max_co": max_co,
+            "max_co": max_co, "max_delta_t": max_delta_t,
             "run": asdict(result), **measure(case, geom, sand, bin_width)}
 
 
