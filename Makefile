@@ -75,7 +75,7 @@ bench-transient: setup plugin
 bench-study: setup plugin
 	$(PY) bench/bench_study.py
 
-## bench-discharge: a silo's gravity discharge against Beverloo: 3 outlets, hourglass, nuMax (about 20 min, one core)
+## bench-discharge: a silo's gravity discharge against Beverloo: 3 outlets, hourglass, nuMax, receiver (about 30 min, one core)
 .PHONY: bench-discharge
 bench-discharge: setup plugin
 	$(PY) bench/bench_discharge.py build/bench-discharge

@@ -9,13 +9,16 @@ across the outlet radius, from rest. Runs, one at a time on one core:
   Velde, Chem. Eng. Sci. 15, 1961), the fitted exponent of W against D_o - k d and a free
   fit of C and k;
 - the hourglass property: D_o = 25 d filled to 1 and to 2 silo diameters;
-- the regularisation: nuMax 0.01 to 1 m2/s, maxCo 0.5, 12 cells across the outlet radius.
+- the regularisation: nuMax 0.01 to 1 m2/s, maxCo 0.5 (maxDeltaT 2e-3 s), 12 cells
+  across the outlet radius; nuMax in proportion to D_o^(3/2);
+- the three outlets and the hourglass pair again with a receiver (a chamber of air below
+  the outlet), and the receiver at nuMax 0.3 and 1 m2/s.
 
 Each run's measurements go to OUT/NAME.json; a run whose JSON exists is not run again.
 The table (cells, simulated seconds, wall time, rates) is printed and written to
 OUT/table.md.
 
-Run: ``make bench-discharge`` (about 20 minutes on one core), or
+Run: ``make bench-discharge`` (about 30 minutes on one core), or
 ``python bench/bench_discharge.py OUT [--only NAME ...]``.
 """
 
