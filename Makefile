@@ -21,7 +21,7 @@ WMAKE_ENV := WM_PROJECT_DIR=$(TOOLCHAIN) WM_DIR=$(TOOLCHAIN)/wmake WM_PROJECT=Op
   WM_NCOMPPROCS=2 FOAM_SRC=$(TOOLCHAIN)/src LIB_SRC=$(TOOLCHAIN)/src FOAM_LIBBIN=/usr/lib \
   FOAM_USER_LIBBIN=$(LIBDIR) FOAM_MPI=dummy PATH=$(TOOLCHAIN)/wmake:$$PATH
 
-.PHONY: setup plugin solver test lint demo bench bench-plugin bench-verification bench-silo bench-transient bench-study bench-filling bench-hopper bench-collapse clean
+.PHONY: setup plugin solver test lint demo bench bench-plugin bench-verification bench-silo bench-transient bench-study bench-filling bench-hopper bench-collapse bench-discharge clean
 
 ## setup: install OpenFOAM, its sources (headers, wmake) and .venv; idempotent
 setup:
@@ -101,8 +101,14 @@ bench-hopper: setup plugin
 bench-collapse: setup plugin
 	$(PY) bench/bench_collapse.py
 
+## bench-discharge: a silo's gravity discharge against Beverloo: 3 outlets, hourglass, nuMax,
+## receiver (about 30 min, one core)
+bench-discharge: setup plugin
+	$(PY) bench/bench_discharge.py build/bench-discharge
+
 ## bench: all benchmarks
-bench: bench-plugin bench-verification bench-silo bench-transient bench-study bench-filling bench-hopper
+bench: bench-plugin bench-verification bench-silo bench-transient bench-study bench-filling \
+	bench-hopper bench-collapse bench-discharge
 
 clean:
 	rm -rf build/lib build/bin src/DruckerPragerCapViscosity/Make/linux64* src/DruckerPragerCapViscosity/lnInclude \
