@@ -120,3 +120,28 @@ def test_collapse_to_rest(sand: Path) -> None:
         ratios[rheology] = col["runout_ratio_to_lube"]
         assert (case / "report/profiles.png").stat().st_size > 10_000
     assert 0.6 < ratios["muI"] < ratios["drucker-prager"] < 0.9, ratios
+
+
+def test_powder_at_the_edge_or_lost_is_noted() -> None:
+    """Without OpenFOAM: a deposit that reaches the outer wall, or a volume that fell by
+    more than LOST_FRACTION, is flagged in report.json's column record."""
+    from foam_bulk.post.column import LOST_FRACTION, _numbers
+
+    scene = {"column": {"cell_size_m": 0.01, "radius_m": 0.05, "height_m": 0.05,
+                        "shape": "axisymmetric"}, "rheology": {"value": "muI"}}
+    start = np.zeros((10, 20))
+    start[:5, :5] = 1.0
+    inside = np.zeros_like(start)
+    inside[:2, :12] = 1.0
+    n = _numbers(scene, start, inside, True)
+    assert not n.reached_domain_edge
+    edge = np.zeros_like(start)
+    edge[0, :] = 1.0
+    n = _numbers(scene, start, edge, True)
+    assert n.reached_domain_edge and any("outer wall" in note for note in n.notes)
+    lost = start * (1 - 2 * LOST_FRACTION)
+    n = _numbers(scene, start, lost, True)
+    assert n.volume_change == pytest.approx(-2 * LOST_FRACTION)
+    assert any("left the domain" in note for note in n.notes) and not n.reached_domain_edge
+    kept = start * (1 - LOST_FRACTION / 2)
+    assert _numbers(scene, start, kept, True).notes == []

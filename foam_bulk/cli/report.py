@@ -181,6 +181,8 @@ def _column(args: argparse.Namespace) -> int:
               f"  column a = {n.aspect_ratio:.3g} ({n.rheology}), "
               f"{'at rest' if n.at_rest else 'NOT at rest'}: runout {n.runout_m:.4g} m, final "
               f"height {n.final_height_m:.4g} m; Lube et al. 2004 {lube}")
+        for note in n.notes:
+            print(f"  note: {note}")
     return 0
 
 

@@ -28,10 +28,12 @@ from foam_bulk.model.lube import lube_runout
 from foam_bulk.post.column_numbers import ColumnNumbers
 from foam_bulk.post.numbers import SCHEMA
 
-__all__ = ["crossing", "is_column_case", "write_column_report"]
+__all__ = ["LOST_FRACTION", "crossing", "is_column_case", "write_column_report"]
 
 Array = NDArray[np.float64]
 _ALPHA = "alpha.powder"
+#: a loss of the powder's volume beyond this share is reported (VOF keeps it to ~1e-5)
+LOST_FRACTION = 0.01
 
 
 def is_column_case(case: Path) -> bool:
@@ -89,14 +91,23 @@ def _numbers(scene: dict[str, Any], start: Array, end: Array, at_rest: bool) -> 
     runout = crossing(end[0], dx)
     ratio = (runout - r0) / r0
     lube = lube_runout(h0 / r0) if axisymmetric else None
+    change = _volume(end, dx, axisymmetric) / _volume(start, dx, axisymmetric) - 1
+    edge = bool(end[0, -1] > 0.5)
+    notes = []
+    if edge:
+        notes.append(f"the powder reached the domain's outer wall at r = {end.shape[1] * dx:.4g} "
+                     "m: the runout is cut by the domain; give a larger [column] domain_radius")
+    if change < -LOST_FRACTION:
+        notes.append(f"{-100 * change:.1f} % of the powder's volume left the domain (through "
+                     "the atmosphere at the top): a higher domain or a smaller time step")
     return ColumnNumbers(
         shape=g["shape"], radius_m=r0, height_m=h0, aspect_ratio=h0 / r0,
         rheology=scene.get("rheology", {}).get("value", "drucker-prager"), at_rest=at_rest,
         runout_m=runout, final_height_m=crossing(end[:, 0], dx), runout_ratio=ratio,
         lube_runout_m=None if lube is None else r0 * (1 + lube),
         runout_ratio_to_lube=None if lube is None else ratio / lube,
-        volume_change=_volume(end, dx, axisymmetric) / _volume(start, dx, axisymmetric) - 1,
-        cells_per_radius=round(r0 / dx))
+        volume_change=change, cells_per_radius=round(r0 / dx), reached_domain_edge=edge,
+        notes=notes)
 
 
 def _profiles(path: Path, n: ColumnNumbers, start: Array, end: Array, dx: float,

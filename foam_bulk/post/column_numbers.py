@@ -1,6 +1,6 @@
 """The column collapse's numbers in report.json (``column``): runout, height, Lube."""
 
-
+# ruff: noqa: RUF009  (record.key is dataclasses.field with the unit and description)
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -29,3 +29,8 @@ class ColumnNumbers(Record):
     runout_ratio_to_lube: float | None = key("-", "(r_inf - r0)/r0 over Lube's")
     volume_change: float = key("-", "the powder's volume at the end over at the start, minus 1")
     cells_per_radius: int = key("-", "cells across r0")
+    reached_domain_edge: bool = key(
+        "-", "powder (alpha > 0.5) in the floor's cell at the outer wall: the runout is cut "
+        "by the domain", default=False)
+    notes: list[str] = key("", "what the reader should know: the powder at the domain's "
+                               "edge, powder that left the domain", default=[])
