@@ -419,8 +419,12 @@ def test_feeder_keys_with_a_free_outlet_are_noted(tmp_path: Path) -> None:
     assert s.outlet.type == "free" and "outlet.shaft_velocity" not in s.records
     assert s.notes[0] == ('[outlet] shaft_velocity is not used: type = "free" (the discharge is '
                           'gravity\'s; it needs type = "feeder")')
-    quiet = load_scene(scene_file(tmp_path, BASE, "[outlet]\ntype = 'free'\n"))
-    assert not any("[outlet]" in n for n in quiet.notes)
+    # the single-phase solvers' free outlet: what its rate is, and what to use instead
+    free = load_scene(scene_file(tmp_path, BASE, "[outlet]\ntype = 'free'\n"))
+    outlet = [n for n in free.notes if n.startswith("[outlet]")]
+    assert len(outlet) == 1 and "not a prediction" in outlet[0]
+    assert 'type = "feeder"' in outlet[0] and 'name = "interFoam"' in outlet[0]
+    assert not any(n.startswith("[outlet]") for n in load_scene(scene_file(tmp_path)).notes)
 
 
 def test_coarser_levels_of_a_parallel_case_run_on_one_processor(tmp_path: Path) -> None:

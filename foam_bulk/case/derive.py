@@ -114,6 +114,13 @@ def outlet_settings(d: Draft) -> OutletSettings:
                 d.notes.append(f'[outlet] {key} is not used: type = "free" (the discharge is '
                                'gravity\'s; it needs type = "feeder")')
         d.records.pop("outlet.shaft_velocity", None)
+        if d.values["solver.name"] in ("simpleFoam", "pimpleFoam"):
+            d.notes.append(
+                f'[outlet] type = "free" with {d.values["solver.name"]}: a silo full of '
+                "powder and no air, whose rate-independent material accelerates until the "
+                "numerical viscosity stops it; its rate is not a prediction. The loads: "
+                'type = "feeder"; a gravity discharge with air and mu(I): [solver] name = '
+                '"interFoam" (docs/numerics/2026-12-17-gravity-discharge.md)')
     return outlet
 
 
