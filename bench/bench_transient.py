@@ -12,8 +12,8 @@ largest shaft stress, the switch peak and the wall profiles (relative L2, shaft 
 hopper sigma_n and tau_w; foam_bulk.post.silo_check).
 
 Then, on the coarse mesh of the first powder: the same transient at 0.01 to 100 times
-the derived step, and PISO (``[solver] outer_correctors = 1``, the transient before
-issue 5's outer iterations), started from the steady discharge, at the derived step and
+the derived step, and PISO (``[solver] outer_correctors = 1``, one pressure-velocity pass
+a step, no outer iterations), started from the steady discharge, at the derived step and
 at its own limit 0.5 dx_min^2/nuMax, whose cost per second of discharge it prints.
 
 Run: ``make bench-transient`` (about 6 minutes with the defaults; ``--levels coarse``

@@ -1,7 +1,7 @@
 """``foam-bulk fit`` on bad data: one clear line (file, line, value, what was expected), exit 2,
 no traceback, and nothing written (an existing material.json stays as it was).
 
-One test per bad-data case of issue 3, each through the real command line.
+One test per kind of bad lab data, each through the real command line.
 """
 
 from __future__ import annotations

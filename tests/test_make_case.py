@@ -247,7 +247,7 @@ def test_cli_summary(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None
     assert cd["application"] == "pimpleFoam" and cd["writeControl"] == "adjustableRunTime"
     fv = read(tmp_path / "c" / "system/fvSolution")
     assert "PIMPLE" in fv and "SIMPLE" not in fv
-    # outer iterations, nu in each, every step converged to the tolerance (issue 5)
+    # outer iterations, nu in each, every step converged to the tolerance
     pimple = fv["PIMPLE"]
     assert pimple["nOuterCorrectors"] == 100 and pimple["nCorrectors"] == 1
     assert pimple["turbOnFinalIterOnly"] is False and pimple["consistent"] is True

@@ -177,7 +177,7 @@ def _solution(scene: Scene) -> dict[str | tuple[str, ...], Any]:
     return {
         ("PIMPLE", "nOuterCorrectors"): s.outer_correctors,
         ("PIMPLE", "nCorrectors"): 2 if piso else 1,
-        # PISO as before issue 5's outer iterations (the measured account in the README)
+        # one outer iteration is plain PISO: no SIMPLEC, U unrelaxed (docs/numerics)
         ("PIMPLE", "consistent"): s.consistent and not piso,
         ("PIMPLE", "residualControl", "p", "tolerance"): s.tolerance,
         ("relaxationFactors", "fields", '"p.*"'): s.p_relax,
