@@ -35,6 +35,7 @@ fixed point with eq 10 in place of eq 5.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -145,6 +146,19 @@ def estimate(
     return JanssenEstimate(rho_b, h, a, wall, asym, sigma_max, sigma_mean)
 
 
+def _fixed_point(step: Callable[[float], float], start: float, iterations: int) -> float:
+    """rho = step(rho) from ``start``, to a relative change of 1e-10 (at most ``iterations``
+    steps): the bulk density at Janssen's stress of that density."""
+    rho = start
+    for _ in range(iterations):
+        new = step(rho)
+        converged = abs(new - rho) <= 1e-10 * rho
+        rho = new
+        if converged:
+            break
+    return rho
+
+
 @dataclass(frozen=True)
 class ModelShaft:
     """A shaft filled with the model's material: Janssen with the model's wall law.
@@ -186,8 +200,7 @@ class ModelShaft:
         ``iterations`` steps). Raises :class:`FitError` when the cohesion carries the
         shaft's weight (Janssen's pressure is 0) or eq 5 gives no positive density.
         """
-        rho = self.rho_b0
-        for _ in range(iterations):
+        def step(rho: float) -> float:
             est = self.estimate(rho)
             if est.sigma_mean <= 0:
                 msg = (f"the cohesion d0 = {self.d0:g} Pa carries the shaft's weight "
@@ -200,11 +213,9 @@ class ModelShaft:
                 msg = (f"eq 5 at Janssen's mean shaft pressure {est.sigma_mean:.4g} Pa gives "
                        f"rho_b = {new:.4g} kg/m3: expected > 0")
                 raise FitError(msg)
-            converged = abs(new - rho) <= 1e-10 * rho
-            rho = new
-            if converged:
-                break
-        return rho
+            return new
+
+        return _fixed_point(step, self.rho_b0, iterations)
 
 
 def filling_wall_law(mu: float, adhesion_Pa: float, K: float) -> WallLaw:
@@ -263,8 +274,7 @@ class FilledShaft:
         ``iterations`` steps). Raises :class:`FitError` when the adhesion carries the
         shaft's weight (Janssen's stress is 0) or eq 10 gives no positive density.
         """
-        rho = self.rho_b_lambda
-        for _ in range(iterations):
+        def step(rho: float) -> float:
             est = self.estimate(rho)
             if est.sigma_mean <= 0:
                 msg = (f"the wall adhesion {self.adhesion_Pa:g} Pa carries the shaft's weight "
@@ -276,8 +286,6 @@ class FilledShaft:
                 msg = (f"eq 10 at Janssen's mean vertical stress {est.sigma_mean:.4g} Pa gives "
                        f"rho_b = {new:.4g} kg/m3: expected > 0")
                 raise FitError(msg)
-            converged = abs(new - rho) <= 1e-10 * rho
-            rho = new
-            if converged:
-                break
-        return rho
+            return new
+
+        return _fixed_point(step, self.rho_b_lambda, iterations)
