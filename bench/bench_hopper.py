@@ -34,47 +34,23 @@ import json
 import math
 import sys
 import tempfile
-import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from bench_silo import make_run_report
 
-from foam_bulk.case.scene import load_scene, sequence_scenes
-from foam_bulk.case.writer import write_case
-from foam_bulk.errors import FoamBulkError, RunError
 from foam_bulk.model.arching import flow_factor
 from foam_bulk.model.en1991_hopper import hopper_loads
-from foam_bulk.openfoam import project_root
-from foam_bulk.post.report import build_report, read_case, save_json
-from foam_bulk.run.runner import run_case
 from foam_bulk.study import parse_set
 
-PAPER = project_root() / "cases" / "paper-silo" / "scene.toml"
 
-
-def make_run_report(root: Path, name: str, overrides: dict[str, Any], max_time: float
-                    ) -> tuple[dict[str, Any] | None, float, str]:
+def run_and_report(root: Path, name: str, overrides: dict[str, Any], max_time: float
+                   ) -> tuple[dict[str, Any] | None, float, str]:
     """make-case (mesh sequence), run and report one case: (report.json, wall time, why)."""
-    over = {k: (v, "bench") for k, v in overrides.items()}
-    scene = load_scene(PAPER, over)
-    case = write_case(scene, root / name, force=True,
-                      sequence=sequence_scenes(PAPER, over, scene)).case
-    start = time.perf_counter()
-    try:
-        run_case(case, max_time=max_time)
-    except RunError as exc:
-        record = case / "run.json"
-        status = json.loads(record.read_text()).get("status") if record.is_file() else None
-        if status != "time-limit":
-            return None, time.perf_counter() - start, f"run failed: {str(exc).splitlines()[0]}"
-    wall = time.perf_counter() - start
-    try:
-        rep = build_report(read_case(case))
-    except FoamBulkError as exc:
-        return None, wall, f"no report: {str(exc).splitlines()[0]}"
-    (case / "report").mkdir(exist_ok=True)
-    save_json(rep, case / "report" / "report.json")
+    case, wall, why = make_run_report(root, name, overrides, max_time)
+    if case is None:
+        return None, wall, why
     return json.loads((case / "report" / "report.json").read_text()), wall, ""
 
 
@@ -135,7 +111,7 @@ def hopper_loads_table(root: Path, angles: list[float], levels: list[str], max_t
     print(LOAD_HEADER)
     for beta in angles:
         for level in levels:
-            rep, wall_s, why = make_run_report(
+            rep, wall_s, why = run_and_report(
                 root, f"b{beta:g}_{level}", {**fixed, "silo.hopper_half_angle_deg": beta,
                                             "mesh.level": level}, max_time)
             print(load_line(beta, level, rep, wall_s) if rep is not None
@@ -194,7 +170,7 @@ def flow_sweep(root: Path, angles: list[float], walls: list[float], levels: list
                 for beta in angles:
                     tag = (variant or "defaults").replace("=", "-")
                     name = f"{tag}_{level}_w{phi_w:g}_b{beta:g}"
-                    rep, _wall_s, why = make_run_report(
+                    rep, _wall_s, why = run_and_report(
                         root, name, {**over, "mesh.level": level,
                                      "wall.friction_angle_deg": phi_w,
                                      "silo.hopper_half_angle_deg": beta}, max_time)
