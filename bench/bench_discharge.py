@@ -36,7 +36,8 @@ CASE = Path(__file__).resolve().parent.parent / "cases" / "verification" / "grav
 sys.path.insert(0, str(CASE))
 
 import discharge  # noqa: E402
-import rates  # noqa: E402
+
+from foam_bulk.post import discharge_rates as rates  # noqa: E402
 
 D = 1e-3
 OUTLETS = {"D15": 0.015, "D25": 0.025, "D45": 0.045}

@@ -16,6 +16,8 @@ from foam_bulk.errors import ToolchainError
 
 __all__ = [
     "CONVERGENCE_OBJECT",
+    "DISCHARGE_FLUX_OBJECT",
+    "DISCHARGE_SILO_OBJECT",
     "FILLING_JUDGED_FIELDS",
     "FILLING_SOLVER",
     "JUDGED_FIELDS",
@@ -24,6 +26,7 @@ __all__ = [
     "SEQUENCE_DIR",
     "TWO_PHASE_JUDGED_FIELDS",
     "TWO_PHASE_SOLVER",
+    "function_object_rows",
     "judged_fields",
     "plugin_library",
     "project_root",
@@ -42,6 +45,10 @@ JUDGED_FIELDS = ("p", "Ux", "Uz")
 #: controlDict's runTimeControl function object that stops a converged solver; it has one
 #: condition per judged field, named after it
 CONVERGENCE_OBJECT = "converged"
+#: an interFoam silo's function objects, a row per step: the powder's volume flux out
+#: through the outlet, and its volume in the silo (templates/system/controlDict.interFoam)
+DISCHARGE_FLUX_OBJECT = "outletPowder"
+DISCHARGE_SILO_OBJECT = "siloPowder"
 #: foam-bulk's static solver of the filled silo at rest (src/bulkStressFoam, make solver)
 FILLING_SOLVER = "bulkStressFoam"
 #: what a bulkStressFoam run is judged on: its equilibrium residual (force imbalance over
@@ -53,6 +60,21 @@ TWO_PHASE_SOLVER = "interFoam"
 TWO_PHASE_JUDGED_FIELDS = ("p_rgh", "Ux", "Uz")
 #: where a case keeps its coarser mesh levels ([solver] mesh_sequence): CASE/sequence/LEVEL
 SEQUENCE_DIR = "sequence"
+
+
+def function_object_rows(text: str) -> list[tuple[float, float]]:
+    """(time, first value) of each complete line of a function object's .dat file
+    (volFieldValue, surfaceFieldValue): '#' lines and lines that are no numbers skipped."""
+    rows: list[tuple[float, float]] = []
+    for line in text.splitlines():
+        parts = line.split()
+        if len(parts) < 2 or line.startswith("#"):
+            continue
+        try:
+            rows.append((float(parts[0]), float(parts[1])))
+        except ValueError:
+            continue
+    return rows
 
 
 def project_root() -> Path:

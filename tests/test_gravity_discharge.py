@@ -2,7 +2,7 @@
 
 The case cases/verification/gravity-discharge (interFoam, powder and air, axisymmetric
 wedge, the plug-in's mu(I)) is sized by its helper discharge.py; its rate measures are in
-rates.py next to it. Checked here:
+foam_bulk.post.discharge_rates. Checked here:
 
 - Beverloo's W = C rho_b sqrt(g) (D_o - k d)^(5/2) (Beverloo, Leniger and van de Velde,
   Chem. Eng. Sci. 15, 1961) against the number worked by hand and the model's beverloo();
@@ -30,6 +30,7 @@ import pytest
 
 from foam_bulk.model.beverloo import beverloo
 from foam_bulk.openfoam import project_root
+from foam_bulk.post import discharge_rates as rates
 
 CASE = project_root() / "cases" / "verification" / "gravity-discharge"
 
@@ -44,7 +45,6 @@ def _load(name: str) -> ModuleType:
     return module
 
 
-rates = _load("rates")
 
 
 def test_beverloo_rate_by_hand() -> None:

@@ -14,7 +14,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from foam_bulk.case import derive, filling, two_phase
+from foam_bulk.case import derive, discharge, filling, two_phase
 from foam_bulk.case.derive import Draft
 from foam_bulk.case.geometry import MeshCounts, SiloGeometry
 from foam_bulk.case.mesh import mesh_counts
@@ -50,8 +50,7 @@ def load_scene(path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None
     path = Path(path)
     values, records = scene_values(path, read_toml(path), overrides or {})
     d = Draft(path.name, values, records)
-    silo = _silo(d)
-    mesh = _mesh(d, silo)
+    silo, mesh = _silo_and_mesh(d)
     _check_resolution(d, silo, mesh)
     material_path = (path.parent / values["material.file"]).resolve()
     material = _load_material(material_path, d.where("material.file"))
@@ -173,6 +172,16 @@ def _check_transition(name: str, silo: SiloGeometry) -> None:
             f"({silo.shaft_height / 2:.4g} m)"
         )
         raise SceneError(f"{msg}\nhint: a smaller transition_radius")
+
+
+def _silo_and_mesh(d: Draft) -> tuple[SiloGeometry, MeshCounts]:
+    """The silo and its mesh; a gravity discharge's numerics, outlet cells and step."""
+    discharge.discharge_numerics(d)
+    silo = _silo(d)
+    discharge.outlet_resolution(d, silo)
+    mesh = _mesh(d, silo)
+    discharge.discharge_time_step(d, silo, mesh)
+    return silo, mesh
 
 
 def _mesh(d: Draft, silo: SiloGeometry) -> MeshCounts:

@@ -273,6 +273,11 @@ SPEC: dict[str, dict[str, Key]] = {
             doc="feeder: interior, the rate only with the profile from the flow above "
             "(flowRateOutletVelocity); uniform, straight down (fixedValue)",
         ),
+        "stop_fraction": Key(
+            "float", "-", None, check=_range(0.0, 1.0, low_open=True), expect="in (0, 1]",
+            doc="free with interFoam: foam-bulk run stops once this share of the fill has "
+            "left (default: at end_time, or once the silo is empty)",
+        ),
     },
     "solver": {
         "name": Key(

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
+from foam_bulk.case.blocks import outlet_cells
 from foam_bulk.case.geometry import MeshCounts, SiloGeometry
 from foam_bulk.case.rheology import Rheology
 from foam_bulk.case.schema import SPEC, Setting
@@ -179,10 +180,19 @@ class Scene:
                 "shaft_height_m": self.silo.shaft_height,
                 "transition_zone_m": list(self.silo.transition_zone),
                 "cells": self.mesh.total,
+                "outlet_cells": self.outlet_cells,
             },
             "model_active": self.active,
             "notes": self.notes,
         }
+
+    @property
+    def outlet_cells(self) -> int:
+        """Cells across the outlet's radius: a flat bottom's inner column, else every
+        radial cell (the hopper's section narrows to the outlet)."""
+        if self.silo.flat_bottom:
+            return outlet_cells(self.silo, self.mesh)
+        return self.mesh.cells_radial
 
     def _janssen_json(self) -> dict[str, Any]:
         """scene.json's janssen: the model-consistent estimate of the load case."""

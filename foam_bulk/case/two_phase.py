@@ -10,7 +10,7 @@ alpha (docs/two-phase.md). The air is Newtonian ([air] density and viscosity).
 
 The silo starts full of powder at rest (alpha 1, p_rgh 0 with gh = 0 at the top:
 constant/hRef is the silo's height); the top is the atmosphere (air enters where the
-powder leaves); the outlet is the scene's feeder or free outlet (p = 0, prghPressure).
+powder leaves); the outlet is the scene's feeder or free outlet (:mod:`foam_bulk.case.discharge`).
 :func:`write_two_phase` writes the case; like every case writing it starts no process.
 """
 
@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from foam_bulk.case.derive import Draft
+from foam_bulk.case.discharge import discharge_fields
 from foam_bulk.case.rheology import rheology_drop
 from foam_bulk.case.schema import Setting
 from foam_bulk.case.settings import AirSettings, Scene
@@ -116,12 +117,9 @@ def phase_transport(scene: Scene, coeffs: dict[tuple[str, ...], Any]
 
 
 def two_phase_fields(scene: Scene) -> dict[str, dict[Any, Any]]:
-    """The entries of 0/p_rgh (the outlet) and constant/hRef (the silo's top)."""
-    p_rgh: dict[tuple[str, ...], Any] = {}
-    if scene.outlet.type == "free":
-        p_rgh[("boundaryField", "outlet")] = {
-            "type": "prghPressure", "p": 0.0, "value": 0.0}
-    return {"0/p_rgh": p_rgh, "constant/hRef": {"value": scene.silo.height}}
+    """The entries of constant/hRef (the silo's top) and, for a free outlet, of its
+    fields and controlDict (:func:`foam_bulk.case.discharge.discharge_fields`)."""
+    return {**discharge_fields(scene), "constant/hRef": {"value": scene.silo.height}}
 
 
 def write_two_phase(scene: Scene, case: Path, say: Progress) -> list[str]:
@@ -141,6 +139,8 @@ def write_two_phase(scene: Scene, case: Path, say: Progress) -> list[str]:
     control = {k: v for k, v in w.control_entries(scene).items()
                if k != "application" and not (isinstance(k, tuple) and k[1] == CONVERGENCE_OBJECT)}
     control["maxDeltaT"] = control["deltaT"]
+    extra = two_phase_fields(scene)
+    control.update(extra.get("system/controlDict", {}))
     fill(f"system/controlDict{suffix}", "system/controlDict", control)
     fill(f"system/fvSchemes{suffix}", "system/fvSchemes", {})
     fill(f"system/fvSolution{suffix}", "system/fvSolution", _solution(scene))
@@ -154,13 +154,11 @@ def write_two_phase(scene: Scene, case: Path, say: Progress) -> list[str]:
          phase_transport(scene, coeffs), drop)
     fill("constant/turbulenceProperties", "constant/turbulenceProperties", {})
     fill("constant/g", "constant/g", {"value": [0.0, 0.0, -GRAVITY]})
-    extra = two_phase_fields(scene)
     fill("constant/hRef", "constant/hRef", extra["constant/hRef"])
     boundaries = w.field_boundaries(scene)
     u_entries, _p = w.wall_and_outlet(scene)
-    fill("0/U", "0/U", {**boundaries, **u_entries})
-    fill("0/p_rgh", "0/p_rgh", {**boundaries, **extra["0/p_rgh"]})
-    fill(f"0/alpha.{PHASE}", f"0/alpha.{PHASE}", boundaries)
+    for name, entries in (("U", u_entries), ("p_rgh", {}), (f"alpha.{PHASE}", {})):
+        fill(f"0/{name}", f"0/{name}", {**boundaries, **entries, **extra.get(f"0/{name}", {})})
     w.tidy_fields(case, ["0/U", "0/p_rgh", f"0/alpha.{PHASE}"])
     return written + w.write_extras(scene, case, say, bm, {"plugin": str(plugin_library())})
 

@@ -161,7 +161,8 @@ def run(args: argparse.Namespace) -> int:
         file=out,
     )
     patches = ", ".join(f"{name} {n}" for name, n in summary.patches.items())
-    print(f"  patches (faces): {patches}", file=out)
+    print(f"  patches (faces): {patches}; {scene.outlet_cells} cells across the outlet's "
+          "radius", file=out)
     print(f"  rhoB = {scene.rho_b:.6g} kg/m3 ({rho.source})", file=out)
     for line in _janssen_lines(scene):
         print(f"  {line}", file=out)

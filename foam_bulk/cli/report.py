@@ -83,8 +83,18 @@ def _flow_line(n: ReportNumbers, rate: float) -> str:
                 "Beverloo's free-outflow capacity "
                 + (f"{bev:.4g} kg/s" if bev is not None else "n/a"))
     where = " through the free outlet" if n.outlet == "free" else ""
-    return (f"mass flow {shown}{where}; Beverloo "
+    text = (f"mass flow {shown}{where}; Beverloo "
             + (f"{bev:.4g} kg/s" if bev is not None else "n/a"))
+    if n.discharge_steady is None:
+        return text
+    share = 100 * (n.mass_discharged_fraction or 0.0)
+    if not n.discharge_steady:
+        return f"{text}; NOT STEADY (not averaged); {share:.1f} % discharged"
+    t0, t1 = n.mass_flow_rate_steady_s or (math.nan, math.nan)
+    ratio = n.ratio_to_beverloo
+    return (f"{text}; steady from {t0:.3g} to {t1:.3g} s"
+            + (f", {ratio:.3g} of Beverloo" if ratio is not None else "")
+            + f"; {share:.1f} % discharged")
 
 
 def _gci(n: ReportNumbers) -> str:
@@ -146,8 +156,8 @@ def headline(n: ReportNumbers) -> list[str]:
             f"since the write at {change.previous_time:g}: wall normal stress "
             f"{_pct(change.wall_normal_stress_rel_L2)} (L2), switch band "
             f"{_pct(change.switch_band_mean_normal_stress_rel, '+')}: {change_label(change)}")
-    if n.mass_flow_rate_kg_s is not None:
-        lines.append(_flow_line(n, n.mass_flow_rate_kg_s))
+    if n.mass_flow_rate_kg_s is not None or n.discharge_steady is not None:
+        lines.append(_flow_line(n, n.mass_flow_rate_kg_s or math.nan))
     return lines + _hopper_lines(n) + _compare_headline(n)
 
 

@@ -29,7 +29,8 @@ __all__ = [
 
 EXIT_CODES = """\
 exit status:
-  0    converged
+  0    converged; a gravity discharge that ran its course (status discharged: the end
+       time, the silo empty, or [outlet] stop_fraction)
   1    not converged: reached the end time, or stalled (run.json: status, reason)
   2    failed (a solver error, NaN, divergence), the --max-time limit, or bad input
   130  interrupted by Ctrl-C (SIGINT); 143 by SIGTERM, 129 by SIGHUP (128 + the signal):
@@ -165,7 +166,7 @@ def run(args: argparse.Namespace) -> int:
     finally:
         printer.close()
     _summary(result, args.case)
-    return 0 if result.converged else 1
+    return 0 if result.converged or result.status == "discharged" else 1
 
 
 def _summary(result: RunResult, case: Path) -> None:

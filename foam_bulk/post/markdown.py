@@ -14,6 +14,7 @@ from typing import Any
 from foam_bulk._util import write_text_atomic
 from foam_bulk.errors import ReportError
 from foam_bulk.post.compare import compare_lines, compare_report
+from foam_bulk.post.discharge_plots import discharge_pictures
 from foam_bulk.post.filling_read import load_case_of
 from foam_bulk.post.numbers import En1991Numbers, ReportNumbers, WriteChange
 from foam_bulk.post.output import check_directory, staged_directory
@@ -210,6 +211,9 @@ _CAPTIONS = {
     "section.png": "Vertical stress and speed in the mirrored section",
     "compare_wall_stress.png": "Filling and discharge: wall stresses",
     "compare_vertical_stress.png": "Filling and discharge: vertical stress",
+    "discharge_history.png": "Gravity discharge: mass flow rate and fill level against time",
+    "discharge_fill.png": "Gravity discharge: the powder in the section at several times",
+    "discharge.gif": "Gravity discharge: the emptying silo",
 }
 
 def _wall_law_text(n: ReportNumbers) -> str:
@@ -295,6 +299,7 @@ def write_report(case: Path | str, options: Options | None = None,
             images.append(render_section(rep, tmp))
         if other is not None:
             images += other.plot(tmp)
+        images += discharge_pictures(rep.numbers, rep.data.case, rep.data.internal, tmp)
         save_json(rep, tmp / "report.json")
         write_text_atomic(tmp / "report.md", markdown(rep, images))
     return ReportFiles(directory=out, json=out / "report.json", markdown=out / "report.md",

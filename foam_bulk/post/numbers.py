@@ -35,6 +35,7 @@ from foam_bulk.post.numbers_en1991 import (
     LoadCaseComparison,
 )
 from foam_bulk.post.numbers_hopper import En1991HopperNumbers, HopperModelNumbers
+from foam_bulk.post.numbers_profiles import BottomProfile, Profiles, SectionProfile, WallProfile
 from foam_bulk.post.numbers_series import SwitchBandSeries
 from foam_bulk.post.record import Record, key
 
@@ -101,83 +102,6 @@ class JanssenNumbers(Record):
     wall_type: str = key("", "noSlip or friction: the wall condition the solver used")
     state: str = key("", "the model's [model] state (critical, density, history)")
     law: str = key("", "the wall law in words")
-
-
-@dataclass(frozen=True)
-class WallProfile(Record):
-    """Per face of the side wall (shaft and hopper), ascending in height."""
-
-    height_m: Array = key("m", "the face's height z above the outlet")
-    radius_m: Array = key("m", "the face's distance from the axis")
-    part: list[str] = key("", "shaft or hopper")
-    normal_stress_Pa: Array = key("Pa", "sigma_n = rho_b (p - n.s) (a filling report: the wall "
-                                  "condition's sigmaN)")
-    shear_stress_Pa: Array = key("Pa", "tau_w = rho_b s.t (> 0: the solid drags the wall down; "
-                                 "filling: the wall's traction on the solid, upward)")
-    janssen_model_consistent_normal_Pa: Array | None = key(
-        "Pa", "model-consistent Janssen sigma_n in the shaft (discharge: K = 1, sigma; filling: "
-        "K = lambda, K sigma_v; null in the hopper)", omit_none=True)
-    janssen_model_consistent_shear_Pa: Array | None = key(
-        "Pa", "its wall shear stress c_w + k sigma", omit_none=True)
-    en1991_p_hf_Pa: Array | None = key("Pa", "EN 1991-4 filling p_hf", omit_none=True)
-    en1991_p_he_Pa: Array | None = key("Pa", "EN 1991-4 discharge p_he", omit_none=True)
-    en1991_p_wf_Pa: Array | None = key("Pa", "EN 1991-4 filling p_wf", omit_none=True)
-    en1991_p_we_Pa: Array | None = key("Pa", "EN 1991-4 discharge p_we", omit_none=True)
-    en1991_p_nf_Pa: Array | None = key(
-        "Pa", "EN 1991-4 hopper filling p_nf (6.3.2; null on shaft faces)", omit_none=True,
-        default=None)
-    en1991_p_ne_Pa: Array | None = key(
-        "Pa", "EN 1991-4 hopper discharge p_ne (6.3.3; null on shaft faces)", omit_none=True,
-        default=None)
-    hopper_en1991_model_p_ne_Pa: Array | None = key(
-        "Pa", "p_ne with the simulated solid, wall and p_vft (en1991_hopper.model; null on "
-        "shaft faces)", omit_none=True, default=None)
-    hopper_en1991_model_p_nf_Pa: Array | None = key(
-        "Pa", "a filling report: p_nf with the simulated solid, wall and p_vft "
-        "(en1991_hopper.model; null on shaft faces)", omit_none=True, default=None)
-    slide_ratio: Array | None = key(
-        "-", "the face's speed (friction wall: its slip; no-slip: its cell's) over its "
-        "section's mean downward velocity", omit_none=True, default=None)
-
-
-@dataclass(frozen=True)
-class SectionProfile(Record):
-    """Per layer of cells (a height band), ascending in height."""
-
-    height_m: Array = key("m", "the band's middle height z above the outlet")
-    depth_m: Array = key("m", "its depth below the top of the fill (silo height - z)")
-    band_bottom_m: Array = key("m", "the band's lowest z")
-    band_top_m: Array = key("m", "the band's highest z")
-    vertical_stress_Pa: Array = key("Pa", "volume-weighted mean of rho_b (p - 2 nu dUz/dz) "
-                                    "(a filling report: of -sigma_zz)")
-    pressure_Pa: Array = key("Pa", "volume-weighted mean of rho_b p (filling: of p)")
-    janssen_model_consistent_Pa: Array | None = key(
-        "Pa", "model-consistent Janssen in the shaft (null in the hopper)", omit_none=True)
-    en1991_p_vf_Pa: Array | None = key("Pa", "EN 1991-4 p_vf in the shaft", omit_none=True)
-
-
-@dataclass(frozen=True)
-class BottomProfile(Record):
-    """Per face of a flat bottom, ascending in radius."""
-
-    radius_m: Array = key("m", "the face's distance from the axis")
-    normal_stress_Pa: Array = key("Pa", "sigma_n on the bottom")
-    shear_stress_Pa: Array = key("Pa", "tau_w on the bottom (> 0: outwards)")
-    en1991_p_vft_Pa: Array | None = key(
-        "Pa", "EN 1991-4 (6.2) p_vft = C_b p_vf on the flat bottom", omit_none=True,
-        default=None)
-    slide_ratio: Array | None = key(
-        "-", "the face's speed over its section's mean downward velocity", omit_none=True,
-        default=None)
-
-
-@dataclass(frozen=True)
-class Profiles(Record):
-    """The profiles behind the headline numbers."""
-
-    wall: WallProfile = key("", "per wall face")
-    section: SectionProfile = key("", "per cell layer")
-    bottom: BottomProfile | None = key("", "a flat bottom's faces", omit_none=True)
 
 
 _ABOVE = (f"the largest shaft stress at least {SWITCH_ZONE_DIAMETERS:g} D above the "
@@ -288,7 +212,8 @@ class ReportNumbers(Record, Mapping[str, Any]):
                              "closed (a filling report: the gate is shut)",
                              default=None)
     mass_flow_rate_kg_s: float | None = key(
-        "kg/s", "through the outlet, full silo (a feeder outlet: the rate it imposes)",
+        "kg/s", "through the outlet, full silo (a feeder outlet: the rate it imposes; a "
+        "gravity discharge: the mean over its steady part, null if it never settles)",
         listed=True, text="kg/s (full silo)")
     mass_flow_rate_kg_m_s: float | None = key(
         "kg/(m s)", "the same of a slot silo, per metre of slot", listed=True,
@@ -298,6 +223,30 @@ class ReportNumbers(Record, Mapping[str, Any]):
     beverloo_mass_flow_rate_kg_s: float | None = key(
         "kg/s", "Beverloo's free-outflow capacity of the outlet", listed=True)
     beverloo: BeverlooNumbers = key("", "Beverloo's coefficients and conditions")
+    ratio_to_beverloo: float | None = key(
+        "-", "a gravity discharge: mass_flow_rate_kg_s over Beverloo's", omit_none=True,
+        default=None)
+    mass_flow_rate_history: list[list[float]] | None = key(
+        "", "a gravity discharge: [[t_s, kg_s], ...], the outflow through the outlet in bins "
+        "of discharge_bin_s (full silo)", omit_none=True, default=None)
+    fill_level_history: list[list[float]] | None = key(
+        "", "a gravity discharge: [[t_s, m], ...], the powder's volume in the silo as a "
+        "level (the height a flat surface would have; a crater lowers the axis faster)",
+        omit_none=True, default=None)
+    discharge_bin_s: float | None = key(
+        "s", "the histories' bin width", omit_none=True, default=None)
+    discharge_steady: bool | None = key(
+        "-", "a gravity discharge: its rate settled (every bin of a part of at least 0.2 s "
+        "within 5 % of the part's mean)", omit_none=True, default=None)
+    mass_flow_rate_steady_s: list[float] | None = key(
+        "s", "[start, end] of the steady part (null: not steady)", omit_none=True,
+        default=None)
+    mass_discharged_fraction: float | None = key(
+        "-", "a gravity discharge: the share of the fill's mass that has left the silo",
+        omit_none=True, default=None)
+    fill_mass_kg: float | None = key(
+        "kg", "a gravity discharge: the powder in the silo at the start (full silo)",
+        omit_none=True, default=None)
     janssen_model_consistent: JanssenNumbers | None = key("", "the wall law and the asymptote")
     en1991: En1991Numbers | None = key("", "EN 1991-4's parameters and loads", omit_none=True)
     en1991_hopper: En1991HopperNumbers | None = key(

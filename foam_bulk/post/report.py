@@ -26,6 +26,7 @@ from foam_bulk.model import en1991
 from foam_bulk.model.beverloo import Beverloo
 from foam_bulk.model.janssen import GRAVITY, WallLaw, shaft_stress, shaft_stress_profile
 from foam_bulk.post.flow_pattern import FlowPattern, JenikeFlow, flow_numbers
+from foam_bulk.post.gravity_discharge import discharge_keys
 from foam_bulk.post.hopper import HopperReport
 from foam_bulk.post.hopper_report import hopper_and_flow
 from foam_bulk.post.loads import (
@@ -347,6 +348,8 @@ def build_report(data: CaseData, options: Options | None = None,
         en1991=en, en1991_hopper=hop.record, hopper_mean_normal_stress_Pa=hop.mean_Pa,
         hopper_mean_normal_ratio_to_en1991_model=hop.ratio,
         hopper_mean_heights_m=hop.heights_m, **flow_numbers(flow, jen), notes=notes)
+    dis, dis_notes = discharge_keys(data, silo.shape, rho_b, refs.beverloo.mass_flow_rate_kg_s)
+    numbers = replace(numbers, **dis, notes=[*numbers.notes, *dis_notes])
     rep = Report(data, silo, rho_b, wall_faces, bottom_faces, bands, refs, numbers, hop,
                  flow, jen)
     rep.numbers = replace(numbers, profiles=profiles(rep))

@@ -7,7 +7,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["KE_OBJECT", "MIN_ROWS", "REST_RATIO", "RestWatch"]
+from foam_bulk.openfoam import function_object_rows
+
+__all__ = ["KE_OBJECT", "MIN_ROWS", "REST_RATIO", "RestWatch", "Tail"]
 
 #: the function object of the powder's kinetic energy (make-case's column case)
 KE_OBJECT = "powderKE"
@@ -17,16 +19,41 @@ REST_RATIO = 1e-3
 MIN_ROWS = 10
 
 
+class Tail:
+    """The rows a function object's newest .dat file (under ``directory``) gained since the
+    last call: complete lines only."""
+
+    def __init__(self, directory: Path) -> None:
+        self.dir = directory
+        self._file: Path | None = None
+        self._offset = 0
+
+    def rows(self) -> list[tuple[float, float]]:
+        files = sorted(self.dir.glob("*/*.dat"), key=lambda p: p.stat().st_mtime)
+        if not files:
+            return []
+        if files[-1] != self._file:  # a restart's new time directory: read it from the top
+            self._file, self._offset = files[-1], 0
+        with files[-1].open(encoding="utf-8") as f:
+            f.seek(self._offset)
+            text = f.read()
+        complete = text[: text.rfind("\n") + 1]
+        self._offset += len(complete.encode("utf-8"))
+        return function_object_rows(complete)
+
+
 class RestWatch:
     """Reads the kinetic energy file as it grows; :meth:`at_rest` says whether it is low."""
 
+    #: what a run stopped by this watch ends as
+    status = "converged"
+
     def __init__(self, case: Path) -> None:
-        self.dir = case / "postProcessing" / KE_OBJECT
+        self.tail = Tail(case / "postProcessing" / KE_OBJECT)
         self.peak = 0.0
         self.peak_time = 0.0
         self.last = (0.0, 0.0)
         self.rows = 0
-        self._offset = 0
 
     @classmethod
     def of(cls, case: Path) -> RestWatch | None:
@@ -37,22 +64,7 @@ class RestWatch:
         return cls(case)
 
     def _read(self) -> None:
-        files = sorted(self.dir.glob("*/volFieldValue*.dat"), key=lambda p: p.stat().st_mtime)
-        if not files:
-            return
-        with files[-1].open(encoding="utf-8") as f:
-            f.seek(self._offset)
-            text = f.read()
-        complete = text[: text.rfind("\n") + 1]
-        self._offset += len(complete.encode("utf-8"))
-        for line in complete.splitlines():
-            parts = line.split()
-            if len(parts) < 2 or line.startswith("#"):
-                continue
-            try:
-                t, ke = float(parts[0]), float(parts[1])
-            except ValueError:
-                continue
+        for t, ke in self.tail.rows():
             self.rows += 1
             self.last = (t, ke)
             if ke > self.peak:

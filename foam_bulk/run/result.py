@@ -45,7 +45,7 @@ class RunResult:
     """The content of run.json."""
 
     converged: bool
-    status: str  # converged | finished | stalled | failed | time-limit | interrupted
+    status: str  # converged | finished | discharged | stalled | failed | time-limit | interrupted
     reason: str
     iterations: int
     wall_time_s: float

@@ -14,6 +14,8 @@ it ends at the same iteration however loaded the machine is; every other stop is
 :class:`~foam_bulk.run.process.Interrupted` for another signal) does the same and is then
 raised again. docs/run.md has the criteria and their thresholds.
 
+A column collapse stops at rest (:mod:`foam_bulk.run.rest`), a gravity discharge once the
+silo is empty (:mod:`foam_bulk.run.discharge`): both watch a function object's rows.
 Every run writes ``CASE/run.json``. Running never reads result fields; that is the
 report's business.
 """
@@ -41,6 +43,7 @@ from foam_bulk.run.case_files import (
     set_convergence,
     set_decomposition,
 )
+from foam_bulk.run.discharge import EmptyWatch
 from foam_bulk.run.filling import initial_state_of, map_filling_state, not_at_rest
 from foam_bulk.run.log import SETTLE, LogState, is_time_line
 from foam_bulk.run.process import (
@@ -63,21 +66,9 @@ from foam_bulk.run.result import (
 )
 from foam_bulk.run.settings import MIN_CELLS_PER_PROCESS, RunSettings, check_start
 
-__all__ = [
-    "JUDGED_FIELDS",
-    "MIN_CELLS_PER_PROCESS",
-    "STALL_LEVEL",
-    "STOP_SIGNAL",
-    "Interrupted",
-    "LogState",
-    "Progress",
-    "RunResult",
-    "StageFailure",
-    "StopRun",
-    "results_present",
-    "run_case",
-    "run_stage",
-]
+__all__ = ["JUDGED_FIELDS", "MIN_CELLS_PER_PROCESS", "STALL_LEVEL", "STOP_SIGNAL", "Interrupted",
+           "LogState", "Progress", "RunResult", "StageFailure", "StopRun", "results_present",
+           "run_case", "run_stage"]
 
 #: mesh levels, coarse first (the names make-case gives CASE/sequence/LEVEL)
 _LEVEL_ORDER = {name: i for i, name in enumerate(LEVELS)}
@@ -163,7 +154,8 @@ class _Run:
         self.solver_stops = False  # the case's own convergence control ends the solver
         self.recent: deque[tuple[float, float]] = deque(maxlen=30)  # (wall clock, solver time)
         self.signum: int = signal.SIGINT  # the signal of an interrupt
-        self.rest = RestWatch.of(self.case)  # a column collapse stops at rest
+        # a column collapse stops at rest, a gravity discharge once the silo is empty
+        self.rest = RestWatch.of(self.case) or EmptyWatch.of(self.case)
 
     def elapsed(self) -> float:
         return time.monotonic() - self.t0
@@ -323,6 +315,10 @@ class _Run:
         if state.converged(self.tol):  # the solver's own convergence control ended it
             self.converged_at = state.iteration
             return "converged", converged_reason(self.app, state, self.tol), None
+        if isinstance(self.rest, EmptyWatch):  # a gravity discharge: how far it got
+            self.rest.at_rest()
+            why = f"reached the end time {self.end_time:g} s: {self.rest.reason()}"
+            return self.rest.status, why, None
         res = residual_text(state.final_residuals, state.judged)
         reason = (f"reached the end time {self.end_time:g} without converging "
                   f"({res}; tolerance {self.tol:g})")
@@ -360,10 +356,13 @@ class _Run:
             raise StopRun(
                 f"{app}: NaN or Inf in the {s.nan_field} at iteration {s.iteration}", "failed"
             )
-        if s.converged(self.tol) or (self.rest is not None and self.rest.at_rest()):
-            self.converged_at = s.iteration
-            why = self.rest.reason() if self.rest else converged_reason(app, s, self.tol)
-            raise StopRun(why, "converged", solver_stops=self.solver_stops)
+        watch = self.rest if self.rest is not None and self.rest.at_rest() else None
+        if s.converged(self.tol) or watch is not None:
+            status = watch.status if watch is not None else "converged"
+            if status == "converged":
+                self.converged_at = s.iteration
+            why = watch.reason() if watch is not None else converged_reason(app, s, self.tol)
+            raise StopRun(why, status, solver_stops=self.solver_stops)
         grew = s.diverging(self.window)
         if grew:
             raise StopRun(

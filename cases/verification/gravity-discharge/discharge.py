@@ -40,7 +40,7 @@ import math
 import resource
 import shutil
 import subprocess
-import sys
+
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -52,9 +52,8 @@ from foamlib import FoamFile
 from foam_bulk.model.janssen import GRAVITY
 from foam_bulk.model.material import tan_phi_beta_of_phi_i
 from foam_bulk.openfoam import run_env
+from foam_bulk.post import discharge_rates as rates
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import rates
 
 TEMPLATE = Path(__file__).resolve().parent
 WEDGE_HALF_ANGLE = math.radians(2.5)

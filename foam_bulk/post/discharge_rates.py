@@ -1,5 +1,5 @@
-"""The discharge's rate measures, plain numbers (no OpenFOAM): binning of a flux history,
-the steady part of a rate history, and the fits of Beverloo's correlation.
+"""A gravity discharge's rate measures, plain numbers (no OpenFOAM): binning of a flux
+history, the steady part of a rate history, and the fits of Beverloo's correlation.
 
 Beverloo, Leniger and van de Velde (Chem. Eng. Sci. 15, 1961):
 ``W = C rho_b sqrt(g) (D_o - k d)^(5/2)``, C = 0.58 and k = 1.5 (foam_bulk.model.beverloo).
@@ -12,15 +12,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from foam_bulk.model.beverloo import BEVERLOO_C, BEVERLOO_K
+from foam_bulk.model.beverloo import BEVERLOO_C, BEVERLOO_K, beverloo
 from foam_bulk.model.janssen import GRAVITY
+
+__all__ = ["STEADY_MIN_S", "STEADY_TOL", "Steady", "beverloo_rate", "binned", "fitted_c_k",
+           "fitted_exponent", "loss_rate", "steady_part"]
+
+#: the steady part: every bin within this share of the part's mean rate ...
+STEADY_TOL = 0.05
+#: ... for at least this long [s] (and 4 bins)
+STEADY_MIN_S = 0.2
 
 
 def beverloo_rate(rho_b: float, d_o: float, d: float, c: float = BEVERLOO_C,
                   k: float = BEVERLOO_K) -> float:
     """Beverloo's W [kg/s] for bulk density rho_b [kg/m3], outlet diameter d_o [m] and
-    particle size d [m]; 0 where d_o <= k d."""
-    return c * rho_b * math.sqrt(GRAVITY) * max(d_o - k * d, 0.0) ** 2.5
+    particle size d [m]; 0 where d_o <= k d (foam_bulk.model.beverloo without its checks)."""
+    return beverloo(rho_b, d_o, d, c=c, k=k).mass_flow_rate_kg_s or 0.0
 
 
 def binned(t: np.ndarray, q: np.ndarray, width: float) -> np.ndarray:
@@ -60,8 +68,8 @@ class Steady:
     samples: int = 0
 
 
-def steady_part(t: np.ndarray, w: np.ndarray, width: float, tol: float = 0.05,
-                min_duration: float = 0.2) -> Steady:
+def steady_part(t: np.ndarray, w: np.ndarray, width: float, tol: float = STEADY_TOL,
+                min_duration: float = STEADY_MIN_S) -> Steady:
     """The longest run of consecutive bins (centres t, rates w, bin ``width``) that all lie
     within tol of the run's mean rate, the mean positive; the earliest of equally long
     runs. Not steady if no such run lasts min_duration [s] (and 4 bins)."""

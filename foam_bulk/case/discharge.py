@@ -1,0 +1,114 @@
+"""A silo's gravity discharge: powder and air ([solver] name = "interFoam") through a free
+outlet ([outlet] type = "free").
+
+The silo starts full at rest and empties under gravity alone: no feeder sets the rate.
+What this module adds to the two-phase silo of :mod:`foam_bulk.case.two_phase`:
+
+- the numerics of the verified discharge (cases/verification/gravity-discharge,
+  docs/numerics/2026-12-17-gravity-discharge.md) where the scene sets none:
+  :data:`DISCHARGE_DEFAULTS` (PISO, nuMax 0.1 m2/s, the local strain rate), maxCo and
+  maxAlphaCo :data:`MAX_COURANT`, the step Courant MAX_COURANT at Beverloo's velocity
+  scale sqrt(g D_o) in the smallest cell;
+- the mesh: ``LEVELS[level]`` cells across the outlet's radius (8 at ``coarse``), so
+  ``[mesh] cells_radial`` is that times R/r_out where the scene gives none;
+- the outlet: p_rgh prghTotalPressure 0 (the atmosphere below the outlet), U and
+  alpha.powder inletOutlet (the powder leaves freely, nothing enters).
+
+The outflow and the powder in the silo are measured every step by controlDict's
+``outletPowder`` and ``siloPowder`` (templates/system/controlDict.interFoam); foam-bulk run
+stops an emptied silo (or at ``[outlet] stop_fraction``), foam-bulk report turns them into
+the rate and fill-level histories. Nothing here starts a process.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from foam_bulk.case.derive import Draft
+from foam_bulk.case.geometry import MeshCounts, SiloGeometry
+from foam_bulk.case.mesh import smallest_cell
+from foam_bulk.case.schema import LEVELS, Setting
+from foam_bulk.case.settings import Scene
+from foam_bulk.model.janssen import GRAVITY
+from foam_bulk.openfoam import TWO_PHASE_SOLVER
+
+__all__ = ["DISCHARGE_DEFAULTS", "MAX_COURANT", "discharge_fields", "discharge_numerics",
+           "discharge_time_step", "is_gravity_discharge", "outlet_resolution"]
+
+#: the verified discharge's numerics, where the scene leaves them (key -> value)
+DISCHARGE_DEFAULTS: dict[str, Any] = {
+    "solver.outer_correctors": 1, "model.nu_max": 0.1, "model.gamma_dot_min": 1e-6,
+    "model.eta": 0.0, "model.length_scale": 0.0, "model.nu_relax": 1.0,
+}
+#: maxCo and maxAlphaCo of a gravity discharge: at 0.5 its outflow scatters from one
+#: 0.02 s bin to the next by 18 %, at 0.2 by a few per cent (measured)
+MAX_COURANT = 0.2
+_WHY = "gravity discharge default: the verified case's (cases/verification/gravity-discharge)"
+
+
+def is_gravity_discharge(values: dict[str, Any]) -> bool:
+    """Powder and air through a free outlet (a discharge, not a filling)."""
+    return (values["solver.name"] == TWO_PHASE_SOLVER and values["outlet.type"] == "free"
+            and values["load.case"] != "filling")
+
+
+def discharge_numerics(d: Draft) -> None:
+    """DISCHARGE_DEFAULTS where the scene gives none ([outlet] stop_fraction dropped from
+    every other scene)."""
+    if not is_gravity_discharge(d.values):
+        if d.given("outlet.stop_fraction"):
+            d.notes.append("[outlet] stop_fraction is not used: it ends a gravity discharge "
+                           f'([outlet] type = "free", [solver] name = "{TWO_PHASE_SOLVER}")')
+        d.records.pop("outlet.stop_fraction", None)
+        return
+    for key, value in DISCHARGE_DEFAULTS.items():
+        if not d.given(key):
+            d.values[key] = value
+            unit = d.records[key].unit if key in d.records else ""
+            d.records[key] = Setting(value, unit, _WHY)
+
+
+def outlet_resolution(d: Draft, silo: SiloGeometry) -> None:
+    """``[mesh] cells_radial`` of a gravity discharge: LEVELS[level] cells across the
+    outlet's radius (the shaft's cells as wide), where the scene gives none."""
+    if not is_gravity_discharge(d.values) or d.given("mesh.cells_radial"):
+        return
+    level = d.values["mesh.level"]
+    across = LEVELS[level]
+    radial = max(across, math.ceil(across * silo.radius / silo.outlet_radius - 1e-9))
+    d.values["mesh.cells_radial"] = radial
+    d.records["mesh.cells_radial"] = Setting(
+        radial, "cells", f"gravity discharge at level {level!r}: {across} cells across the "
+        f"outlet's radius ({silo.outlet_radius:g} m), {across} R/r_out across the shaft's")
+
+
+def discharge_time_step(d: Draft, silo: SiloGeometry, mesh: MeshCounts) -> None:
+    """``[solver] delta_t`` of a gravity discharge, the first step and the largest:
+    Courant MAX_COURANT at sqrt(g D_o) in the smallest cell, where the scene gives none."""
+    if not is_gravity_discharge(d.values) or d.values["solver.delta_t"] is not None:
+        return
+    speed = math.sqrt(GRAVITY * silo.outlet_diameter)
+    dx = smallest_cell(silo, mesh)
+    dt = float(f"{MAX_COURANT * dx / speed:.3g}")
+    d.values["solver.delta_t"] = dt
+    d.records["solver.delta_t"] = Setting(
+        dt, "s", f"gravity discharge: Courant {MAX_COURANT:g} at sqrt(g D_o) = {speed:.3g} m/s "
+        f"in the smallest cell ({dx:.4g} m); the step adapts to maxCo {MAX_COURANT:g} below it")
+
+
+def discharge_fields(scene: Scene) -> dict[str, dict[Any, Any]]:
+    """The free outlet's entries of 0/p_rgh, 0/U and 0/alpha.powder, and controlDict's
+    Courant numbers ({} for any other scene)."""
+    if scene.solver.name != TWO_PHASE_SOLVER or scene.outlet.type != "free":
+        return {}
+    zero = [0.0, 0.0, 0.0]
+    return {
+        "0/p_rgh": {("boundaryField", "outlet"): {
+            "type": "prghTotalPressure", "p0": 0.0, "value": 0.0}},
+        "0/U": {("boundaryField", "outlet"): {
+            "type": "inletOutlet", "inletValue": zero, "value": zero}},
+        "0/alpha.powder": {("boundaryField", "outlet"): {
+            "type": "inletOutlet", "inletValue": 0.0, "value": 0.0}},
+        "system/controlDict": {"maxCo": MAX_COURANT, "maxAlphaCo": MAX_COURANT},
+    }
