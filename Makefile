@@ -101,10 +101,11 @@ bench-hopper: setup plugin
 bench-collapse: setup plugin
 	$(PY) bench/bench_collapse.py
 
-## bench-discharge: a silo's gravity discharge against Beverloo: 3 outlets, hourglass, nuMax,
-## receiver (about 30 min, one core)
+## bench-discharge: a silo's gravity discharge as scenes against Beverloo: 3 outlets and the
+## hourglass (about 15 min, one core); bench/bench_discharge.py has the verification case's
+## nuMax and receiver series (about 30 min)
 bench-discharge: setup plugin
-	$(PY) bench/bench_discharge.py build/bench-discharge
+	$(PY) bench/bench_gravity.py
 
 ## bench: all benchmarks
 bench: bench-plugin bench-verification bench-silo bench-transient bench-study bench-filling \

@@ -56,7 +56,7 @@ end_time = {end}
 """
 
 
-def _sand(d: Path) -> Path:
+def sand_material(d: Path) -> Path:
     """The cohesionless sand's material.json, fitted from synthetic lab data."""
     tan = tan_phi_beta_of_phi_i(math.radians(32.0))
     loci = synthesise_loci([2000.0, 4000.0, 8000.0, 16000.0], tan_phi_beta=tan, d0=0.0,
@@ -121,7 +121,7 @@ def main() -> None:
     args = parser.parse_args()
     root = args.keep or Path(tempfile.mkdtemp(prefix="bench-collapse-"))
     root.mkdir(parents=True, exist_ok=True)
-    material = _sand(root)
+    material = sand_material(root)
     print(f"column collapse, r0 = 0.05 m, {args.cells} cells per r0, sand phi_i 32 deg")
     print(f"{'rheology':<15} {'a':>4} {'cells':>6} {'rest':>5} {'t [s]':>6} {'wall s':>7}"
           f" {'runout':>7} {'Lube':>6} {'/Lube':>7} {'h/r0':>6}")

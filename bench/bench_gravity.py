@@ -1,0 +1,177 @@
+"""Benchmark: a silo's gravity discharge as foam-bulk scenes, against Beverloo.
+
+Each run is a scene (``[outlet] type = "free"``, ``[solver] name = "interFoam"``,
+``[model] rheology = "muI"``) made, run and reported by foam-bulk (make-case, run, report);
+every number is read from scene.json, run.json and report.json. The powder is the
+cohesionless sand that ``foam-bulk fit`` fits from the forward model's synthetic lab data
+(phi_i 32 deg, rho_b about 1550 kg/m3, d 1 mm; bench_collapse.sand_material), in a
+flat-bottomed silo of D_s = 4 D_o filled to ``fill`` D_s (the silo full), the scene's
+coarse mesh (8 cells across the outlet's radius) and its gravity-discharge defaults.
+
+Runs (one at a time, one core):
+
+- D15, D25, D45: outlets of 15, 25 and 45 particle sizes, fill 1.5 D_s, 1 s: the steady
+  rate, its ratio to Beverloo (W = C rho_b sqrt(g) (D_o - k d)^(5/2), C = 0.58, k = 1.5;
+  Beverloo, Leniger and van de Velde, Chem. Eng. Sci. 15, 1961), the fitted exponent of W
+  against D_o - k d and a free fit of C and k (foam_bulk.post.discharge_rates);
+- the hourglass: D25 and D45 filled to 1 and to 2 D_s;
+- ``--set KEY=VALUE`` passes a scene override to every run (``model.nu_max=0.03``).
+
+The table prints per run: cells, outlet cells, the simulated time, the run's wall time
+(and per simulated second: the target is under 2 minutes for the coarse flat case), the
+steady part, W, Beverloo's W, their ratio and the discharged fraction.
+
+Run: ``make bench-discharge`` (about 15 minutes on one core), or
+``python bench/bench_gravity.py [--only D25 ...] [--keep DIR] [--json FILE]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import json
+import shutil
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from bench_collapse import sand_material
+
+from foam_bulk.cli import main as foam_bulk
+from foam_bulk.post.discharge_rates import fitted_c_k, fitted_exponent
+
+D = 1e-3  # the particle size [m]
+SCENE = """
+[material]
+file = "{material}"
+particle_size = {d}
+
+[silo]
+diameter = {d_s}
+height = {height}
+hopper_half_angle_deg = 90.0
+outlet_diameter = {d_o}
+
+[wall]
+type = "noSlip"
+
+[outlet]
+type = "free"
+
+[model]
+rheology = "muI"
+
+[solver]
+name = "interFoam"
+end_time = {end}
+"""
+#: name -> (D_o / d, fill / D_s, end time [s])
+RUNS: dict[str, tuple[float, float, float]] = {
+    "D15": (15, 1.5, 1.0), "D25": (25, 1.5, 1.0), "D45": (45, 1.5, 1.0),
+    "D25-fill1": (25, 1.0, 1.0), "D25-fill2": (25, 2.0, 1.0),
+    "D45-fill1": (45, 1.0, 1.0), "D45-fill2": (45, 2.0, 1.0),
+}
+
+
+def discharge(root: Path, material: Path, name: str, sets: list[str]) -> dict[str, Any]:
+    """One scene made, run and reported; its numbers."""
+    ratio, fill, end = RUNS[name]
+    d_o = ratio * D
+    scene = root / f"{name}.toml"
+    scene.write_text(SCENE.format(material=material, d=D, d_s=4 * d_o, height=fill * 4 * d_o,
+                                  d_o=d_o, end=end))
+    case = root / name
+    extra = [a for s in sets for a in ("--set", s)]
+    wall = 0.0
+    for argv in (["make-case", str(scene), "-o", str(case), "-q", "--force", *extra],
+                 ["run", str(case), "-q"], ["report", str(case), "-q", "--no-render"]):
+        t0 = time.monotonic()
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            rc = foam_bulk(argv)
+        if argv[0] == "run":
+            wall = time.monotonic() - t0
+        if rc not in (0, 1):
+            return {"name": name, "failed": f"{argv[0]} exit {rc}"}
+    rep = json.loads((case / "report" / "report.json").read_text())
+    run = json.loads((case / "run.json").read_text())
+    geometry = json.loads((case / "scene.json").read_text())["geometry"]
+    return {"name": name, "outlet_over_d": ratio, "fill_over_ds": fill, "d_o": d_o,
+            "cells": geometry["cells"], "outlet_cells": geometry["outlet_cells"],
+            "t_end": run["last_time"], "wall_s": wall, "status": run["status"],
+            "steady": rep["discharge_steady"], "steady_s": rep.get("mass_flow_rate_steady_s"),
+            "w": rep["mass_flow_rate_kg_s"], "beverloo": rep["beverloo_mass_flow_rate_kg_s"],
+            "ratio": rep.get("ratio_to_beverloo"), "discharged": rep["mass_discharged_fraction"],
+            "rho_b": rep["bulk_density_kg_m3"], "sets": sets}
+
+
+def _row(r: dict[str, Any]) -> str:
+    if "failed" in r:
+        return f"{r['name']:<10} FAILED: {r['failed']}"
+    part = "not steady" if not r["steady"] else f"{r['steady_s'][0]:.2f}-{r['steady_s'][1]:.2f}"
+    w = "-" if r["w"] is None else f"{r['w']:.4g}"
+    ratio = "-" if r["ratio"] is None else f"{r['ratio']:.3f}"
+    per_s = r["wall_s"] / r["t_end"] if r["t_end"] else float("nan")
+    return (f"{r['name']:<10} {r['outlet_over_d']:>4g} {r['fill_over_ds']:>4g} {r['cells']:>6}"
+            f" {r['outlet_cells']:>4} {r['t_end']:>6.2f} {r['wall_s']:>7.1f} {per_s:>7.1f}"
+            f" {part:>11} {w:>8} {r['beverloo']:>8.4g} {ratio:>6} {r['discharged']:>6.3f}")
+
+
+def summary(rows: list[dict[str, Any]]) -> list[str]:
+    """The fits over the three outlets and the hourglass pairs."""
+    ok = {r["name"]: r for r in rows if "failed" not in r and r["steady"]}
+    lines = []
+    outlets = [ok[n] for n in ("D15", "D25", "D45") if n in ok]
+    if len(outlets) >= 2:
+        d_o = np.array([r["d_o"] for r in outlets])
+        w = np.array([r["w"] for r in outlets])
+        c, k = fitted_c_k(d_o, w, D, float(np.mean([r["rho_b"] for r in outlets])))
+        lines.append(f"{len(outlets)} steady outlets: exponent of W against (D_o - 1.5 d) "
+                     f"{fitted_exponent(d_o, w, D):.3f} (Beverloo 2.5); with 5/2: C = {c:.3f}, "
+                     f"k = {k:.2f} (Beverloo 0.58, 1.5)")
+    else:
+        lines.append("fewer than two steady outlets: no fit")
+    for base in ("D25", "D45"):
+        a, b = ok.get(f"{base}-fill1"), ok.get(f"{base}-fill2")
+        if a and b:
+            diff = abs(a["w"] - b["w"]) / (0.5 * (a["w"] + b["w"]))
+            lines.append(f"hourglass {base}: fill 1 D_s {a['w']:.4g} kg/s, 2 D_s {b['w']:.4g} "
+                         f"kg/s, difference {100 * diff:.1f} % of their mean (target < 10 %)")
+        else:
+            lines.append(f"hourglass {base}: a fill not run or not steady")
+    return lines
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", nargs="+", choices=list(RUNS), default=list(RUNS))
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="a scene override for every run")
+    parser.add_argument("--keep", type=Path, help="keep the cases in this folder")
+    parser.add_argument("--json", type=Path, help="write the rows as JSON")
+    args = parser.parse_args()
+    root = args.keep or Path(tempfile.mkdtemp(prefix="bench-gravity-"))
+    root.mkdir(parents=True, exist_ok=True)
+    material = sand_material(root)
+    print(f"gravity discharge, flat silo D_s = 4 D_o, sand phi_i 32 deg, d = {D:g} m"
+          + (f", {' '.join(args.set)}" if args.set else ""))
+    print(f"{'run':<10} {'Do/d':>4} {'fill':>4} {'cells':>6} {'out':>4} {'t [s]':>6}"
+          f" {'wall s':>7} {'wall/s':>7} {'steady s':>11} {'W kg/s':>8} {'Bev.':>8}"
+          f" {'ratio':>6} {'disch.':>6}")
+    rows = []
+    for name in args.only:
+        r = discharge(root, material, name, args.set)
+        rows.append(r)
+        print(_row(r), flush=True)
+    for line in summary(rows):
+        print(line)
+    if args.json:
+        args.json.write_text(json.dumps(rows, indent=2) + "\n")
+    if args.keep is None:
+        shutil.rmtree(root, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
