@@ -3,7 +3,8 @@ as the powder phase's viscosity, Newtonian air, the atmosphere at the top, gh = 
 run judges p_rgh and catches a blow-up, report reads the effective pressure.
 
 The silo is the fitted cohesionless sand (tests/sand_material.py) in a flat-bottomed silo
-0.4 m wide and high; interFoam on a hopper's mesh is refused (it diverges from rest).
+0.4 m wide and high; interFoam on a hopper's mesh is refused (the packaged solver's
+fvc::reconstruct is wrong there: docs/numerics/2026-12-18-interfoam-hopper.md).
 """
 
 from __future__ import annotations
