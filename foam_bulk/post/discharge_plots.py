@@ -100,7 +100,9 @@ def _alphas(case: Path, n_cells: int) -> list[tuple[float, Array]]:
 
 def _fill_figure(frames: list[tuple[float, Array]], quads: Array) -> Figure:
     pick = np.unique(np.linspace(0, len(frames) - 1, min(PANELS, len(frames))).round()).astype(int)
-    fig = Figure(figsize=(1.9 * len(pick) + 0.8, 4.2))
+    width, height = np.ptp(quads[..., 0]), np.ptp(quads[..., 1])
+    panel = float(np.clip(1.9 * height / max(width, 1e-12), 1.0, 6.0))  # in, as the section
+    fig = Figure(figsize=(1.9 * len(pick) + 0.8, panel + 1.2))
     axes = np.atleast_1d(fig.subplots(1, len(pick), sharey=True))
     for ax, i in zip(axes, pick, strict=True):
         _frame(ax, quads, frames[i][1], frames[i][0])
