@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import pyvista as pv
 from foamlib import FoamFile
 from sand_material import fit_sand
 
@@ -151,6 +152,11 @@ def test_an_emptied_silo_stops_and_says_so(sand: Path) -> None:
     assert main(["report", str(case), "-q", "--no-render"]) == 0
     rep = json.loads((case / "report" / "report.json").read_text())
     assert rep["mass_discharged_fraction"] > 0.8
+    out = case / "cells.vtu"
+    assert main(["export", str(case), "-o", str(out), "-q"]) == 0
+    cells = pv.read(out)
+    assert "alpha.powder" in cells.cell_data and "p_rgh" in cells.cell_data
+    assert float(np.min(cells.cell_data["alpha.powder"])) < 0.01  # the silo is mostly air
 
 
 @pytest.mark.openfoam

@@ -2,7 +2,8 @@
 
 Two files are written: the cells (the internal mesh) and the wall patch, each with its
 fields. The cells carry the solver's own ``p``, ``U``, ``nu`` (kinematic, as in the case),
-``q0``, ``pe``, ``yielded`` if written, and in SI ``p_Pa`` (rho_b p), ``sigma_zz_Pa`` (the
+``q0``, ``pe``, ``yielded`` if written (powder and air: ``alpha.powder`` and ``p_rgh``
+too), and in SI ``p_Pa`` (rho_b p), ``sigma_zz_Pa`` (the
 report's vertical stress) and ``U_magnitude_m_s``; the wall faces carry ``p``,
 ``wallShearStress`` and the report's ``sigma_n_Pa`` and ``tau_w_Pa``
 (:mod:`foam_bulk.post.loads`). The format follows the file's suffix: ``.vtu`` (VTK XML),
@@ -34,7 +35,7 @@ __all__ = ["CELL_FIELDS", "FORMATS", "WALL_FIELDS", "ExportResult", "export_case
 FORMATS = ("vtu", "vtk", "xdmf")
 Format = Literal["vtu", "vtk", "xdmf"]
 CELL_FIELDS = ("p", "U", "nu", "q0", "pe", "yielded", "p_Pa", "sigma_zz_Pa", "U_magnitude_m_s",
-               "D", "sigmaEq")
+               "D", "sigmaEq", "alpha.powder", "p_rgh")
 WALL_FIELDS = ("p", "wallShearStress", "sigma_n_Pa", "tau_w_Pa")
 
 
