@@ -180,6 +180,11 @@ def test_empty_watch(tmp_path: Path) -> None:
     waits."""
     (tmp_path / "system").mkdir()
     (tmp_path / "system" / "controlDict").write_text("functions { siloPowder {} }\n")
+    scene = {"values": {"outlet": {"type": {"value": "feeder"}}}}
+    (tmp_path / "scene.json").write_text(json.dumps(scene))
+    assert EmptyWatch.of(tmp_path) is None  # a feeder's silo runs to its end time
+    scene["values"]["outlet"]["type"]["value"] = "free"
+    (tmp_path / "scene.json").write_text(json.dumps(scene))
     watch = EmptyWatch.of(tmp_path)
     assert watch is not None and watch.stop_fraction is None
     t = np.arange(1, 401) * 1e-3  # 0.4 s

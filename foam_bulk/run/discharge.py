@@ -5,14 +5,15 @@ volume flux out through the outlet) write a row every step
 (templates/system/controlDict.interFoam). The silo is empty once its powder is below
 :data:`EMPTY_SHARE` of the fill, or once the outflow over each of the last two windows of
 :data:`WINDOW_S` is below EMPTY_SHARE of the largest window's (a flat floor keeps its dead
-zones); it stops earlier at scene.json's ``[outlet] stop_fraction``. A case without
-``siloPowder`` has no such watch.
+zones); it stops earlier at scene.json's ``[outlet] stop_fraction``. Only a gravity discharge
+(scene.json's ``[outlet] type`` free) has this watch.
 """
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 from foam_bulk.openfoam import DISCHARGE_FLUX_OBJECT as FLUX_OBJECT
 from foam_bulk.openfoam import DISCHARGE_SILO_OBJECT as SILO_OBJECT
@@ -46,11 +47,16 @@ class EmptyWatch:
 
     @classmethod
     def of(cls, case: Path) -> EmptyWatch | None:
-        """A watch if the case's controlDict has siloPowder, else None."""
+        """A watch if the case is a gravity discharge (scene.json's outlet free) and its
+        controlDict has siloPowder, else None (a feeder's interFoam silo runs to its end)."""
         control = case / "system" / "controlDict"
         if not control.is_file() or SILO_OBJECT not in control.read_text(encoding="utf-8"):
             return None
-        return cls(case, _stop_fraction(case))
+        outlet = _outlet(case)
+        if outlet.get("type", {}).get("value") != "free":
+            return None
+        value = outlet.get("stop_fraction", {}).get("value")
+        return cls(case, float(value) if value is not None else None)
 
     def _read(self) -> None:
         for t, v in self.silo.rows():
@@ -94,11 +100,11 @@ class EmptyWatch:
                             f"t = {self.left[0]:g} s")
 
 
-def _stop_fraction(case: Path) -> float | None:
-    """scene.json's [outlet] stop_fraction (None: not set, or no scene.json)."""
+def _outlet(case: Path) -> dict[str, Any]:
+    """scene.json's [outlet] values ({} without a readable scene.json)."""
     try:
         scene = json.loads((case / "scene.json").read_text(encoding="utf-8"))
-        value = scene["values"]["outlet"]["stop_fraction"]["value"]
+        outlet = scene["values"]["outlet"]
     except (OSError, ValueError, KeyError, TypeError):
-        return None
-    return float(value) if value is not None else None
+        return {}
+    return outlet if isinstance(outlet, dict) else {}
