@@ -10,7 +10,7 @@ coarse mesh (8 cells across the outlet's radius) and its gravity-discharge defau
 
 Runs (one at a time, one core):
 
-- D15, D25, D45: outlets of 15, 25 and 45 particle sizes, fill 1.5 D_s, 1 s: the steady
+- D15 to D45: outlets of 15, 20, 25, 35 and 45 particle sizes, fill 1.5 D_s, 1 s: the steady
   rate, its ratio to Beverloo (W = C rho_b sqrt(g) (D_o - k d)^(5/2), C = 0.58, k = 1.5;
   Beverloo, Leniger and van de Velde, Chem. Eng. Sci. 15, 1961), the fitted exponent of W
   against D_o - k d and a free fit of C and k (foam_bulk.post.discharge_rates);
@@ -21,7 +21,7 @@ The table prints per run: cells, outlet cells, the simulated time, the run's wal
 (and per simulated second: the target is under 2 minutes for the coarse flat case), the
 steady part, W, Beverloo's W, their ratio and the discharged fraction.
 
-Run: ``make bench-discharge`` (about 15 minutes on one core), or
+Run: ``make bench-discharge`` (about 20 minutes on one core), or
 ``python bench/bench_gravity.py [--only D25 ...] [--keep DIR] [--json FILE]``.
 """
 
@@ -70,7 +70,8 @@ end_time = {end}
 """
 #: name -> (D_o / d, fill / D_s, end time [s])
 RUNS: dict[str, tuple[float, float, float]] = {
-    "D15": (15, 1.5, 1.0), "D25": (25, 1.5, 1.0), "D45": (45, 1.5, 1.0),
+    "D15": (15, 1.5, 1.0), "D20": (20, 1.5, 1.0), "D25": (25, 1.5, 1.0),
+    "D35": (35, 1.5, 1.0), "D45": (45, 1.5, 1.0),
     "D25-fill1": (25, 1.0, 1.0), "D25-fill2": (25, 2.0, 1.0),
     "D45-fill1": (45, 1.0, 1.0), "D45-fill2": (45, 2.0, 1.0),
 }
@@ -123,7 +124,7 @@ def summary(rows: list[dict[str, Any]]) -> list[str]:
     """The fits over the three outlets and the hourglass pairs."""
     ok = {r["name"]: r for r in rows if "failed" not in r and r["steady"]}
     lines = []
-    outlets = [ok[n] for n in ("D15", "D25", "D45") if n in ok]
+    outlets = [ok[n] for n in ("D15", "D20", "D25", "D35", "D45") if n in ok]
     if len(outlets) >= 2:
         d_o = np.array([r["d_o"] for r in outlets])
         w = np.array([r["w"] for r in outlets])
