@@ -14,6 +14,7 @@ License
 #include "addToRunTimeSelectionTable.H"
 #include "volFields.H"
 #include "IOdictionary.H"
+#include "powderPhase.H"
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
 
@@ -54,8 +55,74 @@ bool Foam::bulkFrictionWallFvPatchVectorField::readNormalStress
 }
 
 
+const Foam::dictionary*
+Foam::bulkFrictionWallFvPatchVectorField::mixturePhase() const
+{
+    const IOdictionary* transport =
+        db().cfindObject<IOdictionary>("transportProperties");
+    if (!transport || !transport->found("phases"))
+    {
+        return nullptr;
+    }
+
+    // The powder: the given phase, else the one whose viscosity is
+    // DruckerPragerCap
+    const wordList phases(transport->get<wordList>("phases"));
+    word powder(phaseName_);
+    if (powder.empty())
+    {
+        for (const word& phase : phases)
+        {
+            const dictionary* d = transport->findDict(phase);
+            if
+            (
+                d
+             && d->getOrDefault<word>("transportModel", word::null)
+             == "DruckerPragerCap"
+            )
+            {
+                if (!powder.empty())
+                {
+                    powder.clear();
+                    break;
+                }
+                powder = phase;
+            }
+        }
+    }
+    if (powder.empty() || !phases.found(powder) || !transport->isDict(powder))
+    {
+        FatalErrorInFunction
+            << "bulkFrictionWall: patch " << patch().name() << " of field "
+            << internalField().name() << ": phase " << phaseName_
+            << " of the mixture's phases " << phases << ": expected one of "
+            << "them (keyword phase; without it the one phase whose "
+            << "transportModel is DruckerPragerCap)" << exit(FatalError);
+    }
+    return &transport->subDict(powder);
+}
+
+
 Foam::scalar Foam::bulkFrictionWallFvPatchVectorField::rhoB() const
 {
+    const dictionary* phase = mixturePhase();
+    if (phase)
+    {
+        // The mixture's density of the powder phase is the bulk density
+        const scalar rho =
+            dimensionedScalar("rho", dimDensity, *phase).value();
+        if (rhoB_ > 0 && mag(rhoB_ - rho) > 1e-12*rho)
+        {
+            FatalErrorInFunction
+                << "bulkFrictionWall: patch " << patch().name()
+                << " of field " << internalField().name() << ": keyword rhoB = "
+                << rhoB_ << " differs from the phase's rho = " << rho
+                << " (" << phase->name() << "): expected the same bulk "
+                << "density (or rhoB left out)" << exit(FatalError);
+        }
+        return rho;
+    }
+
     if (rhoB_ > 0)
     {
         return rhoB_;
@@ -86,6 +153,46 @@ Foam::scalar Foam::bulkFrictionWallFvPatchVectorField::rhoB() const
 }
 
 
+void Foam::bulkFrictionWallFvPatchVectorField::mixtureStress
+(
+    const dictionary& phaseDict,
+    scalarField& sigmaN,
+    scalarField& rhoW,
+    scalarField& w
+) const
+{
+    const label patchi = patch().index();
+    powderPhase powder(patch().boundaryMesh().mesh(), phaseDict);
+    powder.read(phaseDict.optionalSubDict("DruckerPragerCapCoeffs"));
+
+    // The density of the momentum equation's stress term on the wall faces
+    if (db().foundObject<volScalarField>(rhoName_))
+    {
+        rhoW = db().lookupObject<volScalarField>(rhoName_).boundaryField()[patchi];
+    }
+
+    // The powder's effective pressure p' = p - rhoAmbient gh - pAmbient,
+    // kinematic with the faces' density
+    if (db().foundObject<volScalarField>(pName_))
+    {
+        const volScalarField& p = db().lookupObject<volScalarField>(pName_);
+        if (p.dimensions() != dimPressure)
+        {
+            FatalErrorInFunction
+                << "bulkFrictionWall: patch " << patch().name() << ": field "
+                << pName_ << " of a mixture has dimensions " << p.dimensions()
+                << ": expected a pressure [Pa] (interFoam's p)"
+                << exit(FatalError);
+        }
+        sigmaN = powder.effectivePressure(patchi, p.boundaryField()[patchi]);
+        sigmaN /= rhoW;
+    }
+
+    // The friction only where there is powder, as its yield stress
+    w = powder.yieldFraction(patchi);
+}
+
+
 bool Foam::bulkFrictionWallFvPatchVectorField::rhoBKnown() const
 {
     return rhoB_ > 0 || db().foundObject<IOdictionary>("transportProperties");
@@ -109,6 +216,8 @@ Foam::bulkFrictionWallFvPatchVectorField::bulkFrictionWallFvPatchVectorField
     totalNormalStress_(false),
     pName_("p"),
     nuName_("nu"),
+    rhoName_("rho"),
+    phaseName_(word::null),
     traction_(p.size(), Zero)
 {
     refValue() = Zero;
@@ -133,6 +242,8 @@ Foam::bulkFrictionWallFvPatchVectorField::bulkFrictionWallFvPatchVectorField
     totalNormalStress_(readNormalStress(dict)),
     pName_(dict.getOrDefault<word>("pName", "p")),
     nuName_(dict.getOrDefault<word>("nuName", "nu")),
+    rhoName_(dict.getOrDefault<word>("rhoName", "rho")),
+    phaseName_(dict.getOrDefault<word>("phase", word::null)),
     traction_(p.size(), Zero)
 {
     check(dict);
@@ -182,6 +293,8 @@ Foam::bulkFrictionWallFvPatchVectorField::bulkFrictionWallFvPatchVectorField
     totalNormalStress_(ptf.totalNormalStress_),
     pName_(ptf.pName_),
     nuName_(ptf.nuName_),
+    rhoName_(ptf.rhoName_),
+    phaseName_(ptf.phaseName_),
     traction_(mapper(ptf.traction_))
 {}
 
@@ -200,6 +313,8 @@ Foam::bulkFrictionWallFvPatchVectorField::bulkFrictionWallFvPatchVectorField
     totalNormalStress_(ptf.totalNormalStress_),
     pName_(ptf.pName_),
     nuName_(ptf.nuName_),
+    rhoName_(ptf.rhoName_),
+    phaseName_(ptf.phaseName_),
     traction_(ptf.traction_)
 {}
 
@@ -219,6 +334,8 @@ Foam::bulkFrictionWallFvPatchVectorField::bulkFrictionWallFvPatchVectorField
     totalNormalStress_(ptf.totalNormalStress_),
     pName_(ptf.pName_),
     nuName_(ptf.nuName_),
+    rhoName_(ptf.rhoName_),
+    phaseName_(ptf.phaseName_),
     traction_(ptf.traction_)
 {}
 
@@ -258,9 +375,17 @@ void Foam::bulkFrictionWallFvPatchVectorField::updateCoeffs()
     const label patchi = patch().index();
     const scalar rhoB = this->rhoB();
 
-    // Normal stress at the wall, kinematic [m2/s2]: sigma_n/rhoB = p/rhoB
+    // Normal stress at the wall, kinematic [m2/s2]: sigma_n/rho; rho is rhoB,
+    // in a mixture the faces' density (w the faces' yield fraction)
     scalarField sigmaN(patch().size(), Zero);
-    if (db().foundObject<volScalarField>(pName_))
+    scalarField rhoW(patch().size(), rhoB);
+    scalarField w(patch().size(), scalar(1));
+    const dictionary* phaseDict = mixturePhase();
+    if (phaseDict)
+    {
+        mixtureStress(*phaseDict, sigmaN, rhoW, w);
+    }
+    else if (db().foundObject<volScalarField>(pName_))
     {
         const volScalarField& p = db().lookupObject<volScalarField>(pName_);
         sigmaN = p.boundaryField()[patchi];
@@ -290,9 +415,13 @@ void Foam::bulkFrictionWallFvPatchVectorField::updateCoeffs()
     const vectorField Uct(Uc - n*(n & Uc));
     const scalarField magUct(mag(Uct));
 
-    // Full friction tau_w = mu max(sigma_n, 0) + a_w (kinematic) and the
+    // Full friction tau_w = w (mu max(sigma_n, 0) + a_w) (kinematic) and the
     // velocity jump it makes across the half cell to the wall, a = tau_w/(nu delta)
-    const scalarField tauW(mu_*max(sigmaN, scalar(0)) + adhesion_/rhoB);
+    scalarField tauW(mu_*max(sigmaN, scalar(0)) + adhesion_/rhoW);
+    if (phaseDict)
+    {
+        tauW *= w;
+    }
     const scalarField jump(tauW/(nuW*deltaCoeffs));
 
     // Sliding velocity of the wall face, solved with the traction consistent:
@@ -338,6 +467,8 @@ void Foam::bulkFrictionWallFvPatchVectorField::write(Ostream& os) const
     }
     os.writeEntryIfDifferent<word>("pName", "p", pName_);
     os.writeEntryIfDifferent<word>("nuName", "nu", nuName_);
+    os.writeEntryIfDifferent<word>("rhoName", "rho", rhoName_);
+    os.writeEntryIfDifferent<word>("phase", word::null, phaseName_);
     traction_.writeEntry("traction", os);
     writeEntry("value", os);
 }

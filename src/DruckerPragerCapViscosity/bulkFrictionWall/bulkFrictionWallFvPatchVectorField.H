@@ -24,7 +24,8 @@ Description
     \f]
 
     against the direction of sliding, with sigma_n = p at the wall (the
-    model's normal stress is the isotropic pressure). The traction is
+    model's normal stress is the isotropic pressure; in a mixture the
+    powder's effective pressure, below). The traction is
     regularised for small sliding velocities of the wall face u_w,
     |tau| = tau_w |u_w|/uSlip for |u_w| < uSlip, so a wall that does not
     slide holds the material like a thin viscous layer (stick) and the
@@ -40,6 +41,26 @@ Description
     lets the wall be smoother than the powder, as EN 1991-4 wall classes
     D1-D3 are.
 
+    In a two-phase mixture (transportProperties lists phases, interFoam's
+    incompressibleTwoPhaseMixture) the powder phase is the one of the
+    keyword phase, else the one whose transportModel is DruckerPragerCap,
+    and the condition takes the plug-in's powderPhase with that phase's
+    DruckerPragerCapCoeffs:
+
+    - sigma_n is the powder's effective pressure
+      \f[ p' = p - \rho_{ambient}\, gh - p_{ambient} \f]
+      with interFoam's p [Pa], the registered field gh and the coefficients
+      rhoAmbient (default the other phase's rho) and pAmbient (default 0):
+      the air's hydrostatic pressure does not press the grains on the wall.
+    - the traction is weighted by the face's yield fraction
+      w = min(1, alpha/alphaYield) (alphaName, alphaYield of the phase):
+      the full friction where the face is powder, none where it is air.
+    - the kinematic traction is w tau_w/rho_w, with rho_w the faces' value
+      of the mixture density rhoName that multiplies interFoam's stress
+      term (divDevRhoReff(rho, U), the laplacian of rho nu with nu the
+      mixture's "nu"), so the wall's shear stress is w tau_w [Pa] at any
+      alpha; rhoB is the phase's rho (a given rhoB must equal it).
+
 Usage
     \table
         Property     | Description                          | Required | Default
@@ -51,6 +72,8 @@ Usage
         normalStress | pressure (sigma_n = p) or total      | no       | pressure
         pName        | pressure field                       | no       | p
         nuName       | laminar viscosity field              | no       | nu
+        rhoName      | a mixture's density field            | no       | rho
+        phase        | a mixture's powder phase             | no       | the DruckerPragerCap one
     \endtable
 
     Example in 0/U:
@@ -68,8 +91,8 @@ Usage
 
     rhoB is that of the viscosity model, the entry rhoB of
     <transportModel>Coeffs in constant/transportProperties (DruckerPragerCap's
-    coefficients), unless the condition gives its own; a case whose
-    transportProperties has none (interFoam's, say) gives it here.
+    coefficients), unless the condition gives its own; in a mixture it is
+    the powder phase's rho.
 
 SourceFiles
     bulkFrictionWallFvPatchVectorField.C
@@ -120,6 +143,12 @@ class bulkFrictionWallFvPatchVectorField
         //- Name of the laminar viscosity field
         word nuName_;
 
+        //- Name of a mixture's density field
+        word rhoName_;
+
+        //- The powder phase of a mixture; empty: the DruckerPragerCap one
+        word phaseName_;
+
         //- The traction of the last update, tau/rhoB [m2/s2] (vector)
         vectorField traction_;
 
@@ -138,6 +167,21 @@ class bulkFrictionWallFvPatchVectorField
 
         //- rhoB is given, or transportProperties is there to give it
         bool rhoBKnown() const;
+
+        //- The powder phase's sub-dictionary of transportProperties when
+        //- it lists phases (a mixture), else nullptr; FatalError if the
+        //- powder phase is not one of them
+        const dictionary* mixturePhase() const;
+
+        //- In a mixture: the faces' effective pressure over their density
+        //- (sigmaN, kinematic), their density rhoW and yield fraction w
+        void mixtureStress
+        (
+            const dictionary& phaseDict,
+            scalarField& sigmaN,
+            scalarField& rhoW,
+            scalarField& w
+        ) const;
 
 
 public:

@@ -104,7 +104,7 @@ void Foam::powderPhase::effectivePressure
 }
 
 
-void Foam::powderPhase::subtractAmbient(volScalarField& pPa) const
+const Foam::volScalarField& Foam::powderPhase::gh() const
 {
     if (!mesh_.foundObject<volScalarField>("gh"))
     {
@@ -115,15 +115,11 @@ void Foam::powderPhase::subtractAmbient(volScalarField& pPa) const
             << " it): expected a solver with gravity and gh"
             << exit(FatalError);
     }
-    const volScalarField& gh = mesh_.lookupObject<volScalarField>("gh");
-
-    pPa -=
-        dimensionedScalar("rhoAmbient", dimDensity, rhoAmbient_)*gh
-      + dimensionedScalar("pAmbient", dimPressure, pAmbient_);
+    return mesh_.lookupObject<volScalarField>("gh");
 }
 
 
-Foam::tmp<Foam::volScalarField> Foam::powderPhase::yieldFraction() const
+const Foam::volScalarField& Foam::powderPhase::alpha() const
 {
     if (!mesh_.foundObject<volScalarField>(alphaName_))
     {
@@ -132,20 +128,60 @@ Foam::tmp<Foam::volScalarField> Foam::powderPhase::yieldFraction() const
             << ": no such field (expected the powder's volume fraction, or"
             << " none)" << exit(FatalError);
     }
-    const volScalarField& alpha =
-        mesh_.lookupObject<volScalarField>(alphaName_);
+    return mesh_.lookupObject<volScalarField>(alphaName_);
+}
 
+
+void Foam::powderPhase::subtractAmbient(volScalarField& pPa) const
+{
+    pPa -=
+        dimensionedScalar("rhoAmbient", dimDensity, rhoAmbient_)*gh()
+      + dimensionedScalar("pAmbient", dimPressure, pAmbient_);
+}
+
+
+Foam::tmp<Foam::volScalarField> Foam::powderPhase::yieldFraction() const
+{
     // w = alpha/alpha_Y, clipped to [0, 1]
     return volScalarField::New
     (
         "yieldFraction",
         min
         (
-            max(alpha, dimensionedScalar(dimless, Zero))
+            max(alpha(), dimensionedScalar(dimless, Zero))
            /dimensionedScalar("alphaYield", dimless, alphaYield_),
             dimensionedScalar("one", dimless, 1.0)
         )
     );
+}
+
+
+Foam::tmp<Foam::scalarField> Foam::powderPhase::effectivePressure
+(
+    const label patchi,
+    const scalarField& pPa
+) const
+{
+    if (!correctsPressure())
+    {
+        return tmp<scalarField>::New(pPa);
+    }
+    return pPa - (rhoAmbient_*gh().boundaryField()[patchi] + pAmbient_);
+}
+
+
+Foam::tmp<Foam::scalarField> Foam::powderPhase::yieldFraction
+(
+    const label patchi
+) const
+{
+    const label n = mesh_.boundary()[patchi].size();
+    if (!weighted())
+    {
+        return tmp<scalarField>::New(n, scalar(1));
+    }
+    const scalarField& alphaW = alpha().boundaryField()[patchi];
+    return min(max(alphaW, scalar(0))/alphaYield_, scalar(1));
 }
 
 

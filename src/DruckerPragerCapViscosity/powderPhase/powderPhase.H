@@ -54,6 +54,11 @@ Description
     Outside a mixture nothing of this applies unless rhoAmbient or pAmbient
     is given (then gh must exist).
 
+    The wall condition bulkFrictionWall builds the same phase from
+    transportProperties and takes p' and w on its faces (the patch
+    functions below), so the wall's friction and the powder's yield stress
+    see the same effective pressure.
+
 Usage
     Keywords of DruckerPragerCapCoeffs:
     \table
@@ -120,6 +125,12 @@ class powderPhase
         //- Subtract rhoAmbient gh + pAmbient from p [Pa]; FatalError without gh
         void subtractAmbient(volScalarField& pPa) const;
 
+        //- The registered field gh; FatalError without it
+        const volScalarField& gh() const;
+
+        //- The powder's volume fraction; FatalError without it
+        const volScalarField& alpha() const;
+
 
 public:
 
@@ -165,6 +176,18 @@ public:
 
         //- The yield fraction w of the cells and faces
         tmp<volScalarField> yieldFraction() const;
+
+        //- The effective pressure p - rhoAmbient gh - pAmbient [Pa] on the
+        //- faces of patch patchi from their p [Pa], not floored
+        tmp<scalarField> effectivePressure
+        (
+            const label patchi,
+            const scalarField& pPa
+        ) const;
+
+        //- The yield fraction w on the faces of patch patchi (1 unless
+        //- weighted)
+        tmp<scalarField> yieldFraction(const label patchi) const;
 };
 
 
