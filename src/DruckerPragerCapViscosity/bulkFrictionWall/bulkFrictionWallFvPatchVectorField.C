@@ -94,10 +94,11 @@ Foam::bulkFrictionWallFvPatchVectorField::mixturePhase() const
     {
         FatalErrorInFunction
             << "bulkFrictionWall: patch " << patch().name() << " of field "
-            << internalField().name() << ": phase " << phaseName_
-            << " of the mixture's phases " << phases << ": expected one of "
-            << "them (keyword phase; without it the one phase whose "
-            << "transportModel is DruckerPragerCap)" << exit(FatalError);
+            << internalField().name() << ": keyword phase = "
+            << (phaseName_.empty() ? word("(none)") : phaseName_)
+            << " with the mixture's phases " << phases << ": expected one of "
+            << "them (without it, exactly one phase whose transportModel is "
+            << "DruckerPragerCap)" << exit(FatalError);
     }
     return &transport->subDict(powder);
 }
