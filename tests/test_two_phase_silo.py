@@ -96,10 +96,8 @@ def test_one_phase_has_no_air(sand: Path) -> None:
 @pytest.mark.parametrize(("extra", "needle"), [
     (["--set", "silo.hopper_half_angle_deg=30"],
      "hopper_half_angle_deg = 30 with [solver] name = \"interFoam\": expected 90"),
-    (["--set", "wall.type=friction", "--set", "wall.friction_angle_deg=20"],
-     "type = \"friction\" with [solver] name = \"interFoam\": expected \"noSlip\""),
     (["--set", "air.density=-1"], "air.density"),
-], ids=["hopper", "friction-wall", "negative-air"])
+], ids=["hopper", "negative-air"])
 def test_refused(sand: Path, capsys: pytest.CaptureFixture[str], extra: list[str],
                  needle: str) -> None:
     case = sand / "refused"

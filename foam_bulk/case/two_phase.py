@@ -58,16 +58,11 @@ def air_settings(d: Draft) -> AirSettings | None:
 
 
 def check_two_phase(d: Draft) -> None:
-    """What an interFoam scene cannot do: a friction wall (bulkFrictionWall reads a
-    kinematic p), a filling state as its start; no mesh sequence (a transient start from
-    the full silo has no coarse solution to map)."""
+    """What an interFoam scene cannot do: a filling state as its start; no mesh sequence
+    (a transient start from the full silo has no coarse solution to map). A friction wall
+    works: bulkFrictionWall takes the powder's effective pressure in a mixture."""
     if d.values["solver.name"] != TWO_PHASE_SOLVER:
         return
-    if d.values["wall.type"] == "friction":
-        msg = (f'{d.where("wall.type")} = "friction" with [solver] name = '
-               f'"{TWO_PHASE_SOLVER}": expected "noSlip" (bulkFrictionWall takes the '
-               "single-phase solvers' kinematic p)")
-        raise SceneError(msg)
     if d.values["load.initial_state"] is not None:
         msg = (f"{d.where('load.initial_state')} with [solver] name = "
                f'"{TWO_PHASE_SOLVER}": expected none (the powder starts at rest, full)')
