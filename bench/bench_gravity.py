@@ -17,9 +17,10 @@ Runs (one at a time, one core):
 - the hourglass: D25 and D45 filled to 1 and to 2 D_s;
 - ``--set KEY=VALUE`` passes a scene override to every run (``model.nu_max=0.03``).
 
-The table prints per run: cells, outlet cells, the simulated time, the run's wall time
-(and per simulated second: the target is under 2 minutes for the coarse flat case), the
-steady part, W, Beverloo's W, their ratio and the discharged fraction.
+The table prints per run: cells, outlet cells, the simulated time, the run's wall time,
+its solvers' CPU time per simulated second (the target: under 2 minutes for the coarse
+flat case; CPU time, as other jobs may share the cores), the steady part, W, Beverloo's
+W, their ratio and the discharged fraction.
 
 Run: ``make bench-discharge`` (about 20 minutes on one core), or
 ``python bench/bench_gravity.py [--only D25 ...] [--keep DIR] [--json FILE]``.
@@ -31,6 +32,7 @@ import argparse
 import contextlib
 import io
 import json
+import resource
 import shutil
 import tempfile
 import time
@@ -86,14 +88,14 @@ def discharge(root: Path, material: Path, name: str, sets: list[str]) -> dict[st
                                   d_o=d_o, end=end))
     case = root / name
     extra = [a for s in sets for a in ("--set", s)]
-    wall = 0.0
+    wall = cpu = 0.0
     for argv in (["make-case", str(scene), "-o", str(case), "-q", "--force", *extra],
                  ["run", str(case), "-q"], ["report", str(case), "-q", "--no-render"]):
-        t0 = time.monotonic()
+        t0, c0 = time.monotonic(), _children_cpu()
         with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
             rc = foam_bulk(argv)
         if argv[0] == "run":
-            wall = time.monotonic() - t0
+            wall, cpu = time.monotonic() - t0, _children_cpu() - c0
         if rc not in (0, 1):
             return {"name": name, "failed": f"{argv[0]} exit {rc}"}
     rep = json.loads((case / "report" / "report.json").read_text())
@@ -101,11 +103,17 @@ def discharge(root: Path, material: Path, name: str, sets: list[str]) -> dict[st
     geometry = json.loads((case / "scene.json").read_text())["geometry"]
     return {"name": name, "outlet_over_d": ratio, "fill_over_ds": fill, "d_o": d_o,
             "cells": geometry["cells"], "outlet_cells": geometry["outlet_cells"],
-            "t_end": run["last_time"], "wall_s": wall, "status": run["status"],
+            "t_end": run["last_time"], "wall_s": wall, "cpu_s": cpu, "status": run["status"],
             "steady": rep["discharge_steady"], "steady_s": rep.get("mass_flow_rate_steady_s"),
             "w": rep["mass_flow_rate_kg_s"], "beverloo": rep["beverloo_mass_flow_rate_kg_s"],
             "ratio": rep.get("ratio_to_beverloo"), "discharged": rep["mass_discharged_fraction"],
             "rho_b": rep["bulk_density_kg_m3"], "sets": sets}
+
+
+def _children_cpu() -> float:
+    """CPU seconds of the finished child processes (the solver's), user and system."""
+    use = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return use.ru_utime + use.ru_stime
 
 
 def _row(r: dict[str, Any]) -> str:
@@ -114,7 +122,7 @@ def _row(r: dict[str, Any]) -> str:
     part = "not steady" if not r["steady"] else f"{r['steady_s'][0]:.2f}-{r['steady_s'][1]:.2f}"
     w = "-" if r["w"] is None else f"{r['w']:.4g}"
     ratio = "-" if r["ratio"] is None else f"{r['ratio']:.3f}"
-    per_s = r["wall_s"] / r["t_end"] if r["t_end"] else float("nan")
+    per_s = r["cpu_s"] / r["t_end"] if r["t_end"] else float("nan")
     return (f"{r['name']:<10} {r['outlet_over_d']:>4g} {r['fill_over_ds']:>4g} {r['cells']:>6}"
             f" {r['outlet_cells']:>4} {r['t_end']:>6.2f} {r['wall_s']:>7.1f} {per_s:>7.1f}"
             f" {part:>11} {w:>8} {r['beverloo']:>8.4g} {ratio:>6} {r['discharged']:>6.3f}")
@@ -159,7 +167,7 @@ def main() -> None:
     print(f"gravity discharge, flat silo D_s = 4 D_o, sand phi_i 32 deg, d = {D:g} m"
           + (f", {' '.join(args.set)}" if args.set else ""))
     print(f"{'run':<10} {'Do/d':>4} {'fill':>4} {'cells':>6} {'out':>4} {'t [s]':>6}"
-          f" {'wall s':>7} {'wall/s':>7} {'steady s':>11} {'W kg/s':>8} {'Bev.':>8}"
+          f" {'wall s':>7} {'cpu/s':>7} {'steady s':>11} {'W kg/s':>8} {'Bev.':>8}"
           f" {'ratio':>6} {'disch.':>6}")
     rows = []
     for name in args.only:
