@@ -12,6 +12,15 @@ BINDIR := $(ROOT)/build/bin
 SOLVER := $(BINDIR)/bulkStressFoam
 SOLVER_SRC := $(filter-out %/lnInclude/%,$(wildcard src/bulkStressFoam/*.[CH] src/bulkStressFoam/*/*.[CH])) \
               src/bulkStressFoam/Make/files src/bulkStressFoam/Make/options
+# interFoam with the cell reconstruction written out, started for [solver] name = "interFoam"
+TWO_PHASE := $(BINDIR)/bulkInterFoam
+TWO_PHASE_SRC := $(wildcard src/bulkInterFoam/*.[CH]) \
+              src/bulkInterFoam/Make/files src/bulkInterFoam/Make/options
+# the OpenFOAM libraries whose headers it reads beyond setup.sh's lnInclude trees
+TWO_PHASE_HEADERS := sampling dynamicFvMesh dynamicMesh surfMesh fileFormats \
+              transportModels/interfaceProperties transportModels/twoPhaseMixture \
+              transportModels/immiscibleIncompressibleTwoPhaseMixture
+TWO_PHASE_LNINCLUDE := $(patsubst %,$(TOOLCHAIN)/src/%/lnInclude,$(TWO_PHASE_HEADERS))
 
 # The compile environment (wmake wants the source tree); running uses /usr/share/openfoam.
 WMAKE_ENV := WM_PROJECT_DIR=$(TOOLCHAIN) WM_DIR=$(TOOLCHAIN)/wmake WM_PROJECT=OpenFOAM \
@@ -38,13 +47,24 @@ $(PLUGIN): $(PLUGIN_SRC) | $(TOOLCHAIN)/src/OpenFOAM/lnInclude
 	cd src/DruckerPragerCapViscosity && $(WMAKE_ENV) wmake -s libso
 	@test -f $(PLUGIN) && echo "plugin: built $(PLUGIN)"
 
-## solver: build the filling-state solver bulkStressFoam into build/bin with wmake
-solver: $(SOLVER)
+## solver: build foam-bulk's solvers into build/bin with wmake: bulkStressFoam (the filling
+## state) and bulkInterFoam (the two-phase silos' interFoam, src/bulkInterFoam)
+solver: $(SOLVER) $(TWO_PHASE)
 
 $(SOLVER): $(SOLVER_SRC) | $(TOOLCHAIN)/src/OpenFOAM/lnInclude
 	@mkdir -p $(BINDIR)
 	cd src/bulkStressFoam && $(WMAKE_ENV) FOAM_USER_APPBIN=$(BINDIR) wmake -s
 	@test -x $(SOLVER) && echo "solver: built $(SOLVER)"
+
+$(TWO_PHASE): $(TWO_PHASE_SRC) | $(TOOLCHAIN)/src/OpenFOAM/lnInclude $(TWO_PHASE_LNINCLUDE)
+	@mkdir -p $(BINDIR)
+	cd src/bulkInterFoam && $(WMAKE_ENV) FOAM_USER_APPBIN=$(BINDIR) wmake -s
+	@test -x $(TWO_PHASE) && echo "solver: built $(TWO_PHASE)"
+
+# an OpenFOAM library's lnInclude (its headers in one folder), made by wmake's own tool
+$(TWO_PHASE_LNINCLUDE): | $(TOOLCHAIN)/src/OpenFOAM/lnInclude
+	@echo "solver: wmakeLnInclude $(patsubst $(TOOLCHAIN)/src/%/lnInclude,%,$@)"
+	@cd $(dir $@) && $(WMAKE_ENV) wmakeLnInclude -u . >/dev/null
 
 ## demo: fit the example powder, make the paper silo, build the plug-in, run, report
 DEMO := $(ROOT)/demo
@@ -113,4 +133,4 @@ bench: bench-plugin bench-verification bench-silo bench-transient bench-study be
 
 clean:
 	rm -rf build/lib build/bin src/DruckerPragerCapViscosity/Make/linux64* src/DruckerPragerCapViscosity/lnInclude \
-	    src/bulkStressFoam/Make/linux64*
+	    src/bulkStressFoam/Make/linux64* src/bulkInterFoam/Make/linux64*
