@@ -1,4 +1,4 @@
-"""Where OpenFOAM, the plug-in and foam-bulk's solver live, and the environment OpenFOAM's
+"""Where OpenFOAM, the plug-in and foam-bulk's solvers live, and the environment OpenFOAM's
 binaries need.
 
 Running and compiling need different ``WM_PROJECT_DIR`` values: the Debian binaries want
@@ -22,8 +22,10 @@ __all__ = [
     "FILLING_SOLVER",
     "JUDGED_FIELDS",
     "OPENFOAM_RUN_DIR",
+    "OWN_SOLVERS",
     "PLUGIN_LIBRARY",
     "SEQUENCE_DIR",
+    "TWO_PHASE_BINARY",
     "TWO_PHASE_JUDGED_FIELDS",
     "TWO_PHASE_SOLVER",
     "function_object_rows",
@@ -54,8 +56,14 @@ FILLING_SOLVER = "bulkStressFoam"
 #: what a bulkStressFoam run is judged on: its equilibrium residual (force imbalance over
 #: the weight) and its plastic residual (change of the plastic strain); it stops by itself
 FILLING_JUDGED_FIELDS = ("equilibrium", "plastic")
-#: the solver of powder and air together (VOF; [solver] name = "interFoam")
+#: the solver of powder and air together (VOF; [solver] name = "interFoam"), as named in
+#: controlDict's ``application``
 TWO_PHASE_SOLVER = "interFoam"
+#: the binary foam-bulk starts for it: interFoam with the cell reconstruction written out
+#: (src/bulkInterFoam, make solver; docs/numerics/2026-12-18-interfoam-hopper.md)
+TWO_PHASE_BINARY = "bulkInterFoam"
+#: foam-bulk's own solvers (build/bin): the application's name -> the binary's
+OWN_SOLVERS = {FILLING_SOLVER: FILLING_SOLVER, TWO_PHASE_SOLVER: TWO_PHASE_BINARY}
 #: what an interFoam run is judged on: its p is p_rgh (p - rho gh, in Pa)
 TWO_PHASE_JUDGED_FIELDS = ("p_rgh", "Ux", "Uz")
 #: where a case keeps its coarser mesh levels ([solver] mesh_sequence): CASE/sequence/LEVEL
@@ -90,20 +98,24 @@ def plugin_library() -> Path:
 
 
 def solver_bin_dir() -> Path:
-    """Where foam-bulk's own solver is: ``FOAM_BULK_BIN`` or ``build/bin`` of the checkout."""
+    """Where foam-bulk's own solvers are: ``FOAM_BULK_BIN`` or ``build/bin`` of the
+    checkout."""
     env = os.environ.get("FOAM_BULK_BIN")
     return Path(env) if env else project_root() / "build" / "bin"
 
 
 def solver_binary(app: str) -> str:
-    """The command that starts solver ``app``: the full path of foam-bulk's bulkStressFoam
-    (a ToolchainError with the fix when it is not built), else ``app`` (OpenFOAM's, on
+    """The command that starts solver ``app`` (controlDict's application): the full path of
+    foam-bulk's own binary for bulkStressFoam and interFoam (:data:`OWN_SOLVERS`; a
+    ToolchainError with the fix when it is not built), else ``app`` (OpenFOAM's, on
     PATH)."""
-    if app != FILLING_SOLVER:
+    binary = OWN_SOLVERS.get(app)
+    if binary is None:
         return app
-    path = solver_bin_dir() / FILLING_SOLVER
+    path = solver_bin_dir() / binary
     if not (path.is_file() and os.access(path, os.X_OK)):
-        msg = f"{path}: foam-bulk's solver {FILLING_SOLVER} is not built"
+        what = binary if binary == app else f"{binary} (started for {app} cases)"
+        msg = f"{path}: foam-bulk's solver {what} is not built"
         hint = "run 'make solver' (or set FOAM_BULK_BIN to the directory that holds it)"
         raise ToolchainError(f"{msg}\n{hint}")
     return str(path)
@@ -132,7 +144,7 @@ def run_env(extra_lib_dirs: list[Path] | None = None) -> dict[str, str]:
 def require_binary(name: str) -> str:
     """Full path of an OpenFOAM (or MPI) binary, or foam-bulk's own solver
     (:func:`solver_binary`), or a ToolchainError with the fix."""
-    if name == FILLING_SOLVER:
+    if name in OWN_SOLVERS:
         return solver_binary(name)
     path = shutil.which(name)
     if path is None:

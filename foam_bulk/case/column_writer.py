@@ -29,7 +29,7 @@ from foam_bulk.case.settings import Scene
 from foam_bulk.case.two_phase import PHASE, phase_transport
 from foam_bulk.errors import CaseExistsError
 from foam_bulk.model.janssen import GRAVITY
-from foam_bulk.openfoam import plugin_library
+from foam_bulk.openfoam import plugin_library, solver_bin_dir
 
 __all__ = ["KE_OBJECT", "write_column"]
 
@@ -95,8 +95,8 @@ def _write_into(scene: ColumnScene, case: Path) -> None:
         fill(f"{_T}0/{name}", case / "0" / name, {})
     _fields(scene, case)
     script = (writer.TEMPLATES / "Allrun").read_text(encoding="utf-8")
-    (case / "Allrun").write_text(script.replace("@FOAM_BULK_LIB@",
-                                                str(plugin_library().parent)))
+    script = script.replace("@FOAM_BULK_LIB@", str(plugin_library().parent))
+    (case / "Allrun").write_text(script.replace("@FOAM_BULK_BIN@", str(solver_bin_dir())))
     (case / "Allrun").chmod(0o755)
     (case / "case.foam").write_text("", encoding="utf-8")
     shutil.copyfile(scene.material_path, case / "material.json")

@@ -72,14 +72,6 @@ def check_two_phase(d: Draft) -> None:
         msg = (f"{d.where('load.initial_state')} with [solver] name = "
                f'"{TWO_PHASE_SOLVER}": expected none (the powder starts at rest, full)')
         raise SceneError(msg)
-    if d.values["silo.hopper_half_angle_deg"] != 90:
-        msg = (f"{d.where('silo.hopper_half_angle_deg')} = "
-               f"{d.values['silo.hopper_half_angle_deg']:g} with [solver] name = "
-               f'"{TWO_PHASE_SOLVER}": expected 90, a flat bottom (on a hopper\'s mesh '
-               "the packaged interFoam's fvc::reconstruct gives cell velocities 1000 times "
-               "the face fluxes' in the first step, and the run diverges: "
-               "docs/numerics/2026-12-18-interfoam-hopper.md)")
-        raise SceneError(msg)
     _relaxation(d)
     if d.values["solver.mesh_sequence"]:
         d.records["solver.mesh_sequence"] = Setting(

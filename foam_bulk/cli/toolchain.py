@@ -1,5 +1,5 @@
-"""``foam-bulk toolchain``: where OpenFOAM, its sources, the plug-in and the filling solver
-are."""
+"""``foam-bulk toolchain``: where OpenFOAM, its sources, the plug-in and foam-bulk's
+solvers are."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import argparse
 import shutil
 
 from foam_bulk.openfoam import (
-    FILLING_SOLVER,
     OPENFOAM_RUN_DIR,
+    OWN_SOLVERS,
     plugin_library,
     project_root,
     solver_bin_dir,
@@ -32,8 +32,8 @@ def run(args: argparse.Namespace) -> int:
         "OpenFOAM run dir": OPENFOAM_RUN_DIR,
         "OpenFOAM sources": str(src.resolve()) if src.exists() else None,
         "plug-in": str(plugin_library()) if plugin_library().exists() else None,
-        FILLING_SOLVER: str(solver) if (solver := solver_bin_dir() / FILLING_SOLVER).exists()
-        else None,
+        **{binary: str(path) if (path := solver_bin_dir() / binary).exists() else None
+           for binary in OWN_SOLVERS.values()},
     }
     for key, value in items.items():
         if not args.quiet:

@@ -207,7 +207,7 @@ class _Run:
         if filling is not None and not resume:
             map_filling_state(self.case, filling, self.stage)
         if self.np == 1:
-            return [self.app]
+            return [solver_binary(self.app)]  # run.json records the binary that ran
         set_decomposition(self.case, self.np)
         self.stage("decomposePar", ["decomposePar", "-force"] + (["-latestTime"] if resume else []))
         mpi = ["mpirun", "-np", str(self.np)]

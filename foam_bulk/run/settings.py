@@ -10,7 +10,7 @@ from pathlib import Path
 
 from foam_bulk.case.scene import default_value
 from foam_bulk.errors import RunError
-from foam_bulk.openfoam import FILLING_SOLVER, plugin_library, solver_binary
+from foam_bulk.openfoam import OWN_SOLVERS, plugin_library, solver_binary
 from foam_bulk.run.case_files import (
     cell_count,
     needs_plugin,
@@ -91,15 +91,16 @@ def _check_processes(case: Path, np_: int, option: str) -> None:
 
 
 def check_start(case: Path, resume: bool) -> None:
-    """No earlier results unless continued; the plug-in built if the case loads it, the
-    filling solver if it runs it."""
+    """No earlier results unless continued; the plug-in built if the case loads it,
+    foam-bulk's solver (bulkStressFoam, bulkInterFoam) if it runs it."""
     existing = results_present(case)
     if existing and not resume:
         msg = f"{case}: has results (latest written time {existing[-1]:g})"
         hint = "use --continue to go on from them, or --clean to start again"
         raise RunError(f"{msg}\n{hint}")
-    if read_control(case)[0] == FILLING_SOLVER:
-        solver_binary(FILLING_SOLVER)  # a ToolchainError with the fix: make solver
+    app = read_control(case)[0]
+    if app in OWN_SOLVERS:
+        solver_binary(app)  # a ToolchainError with the fix: make solver
     if not resume:
         check_initial_state(case)
     if needs_plugin(case) and not plugin_library().is_file():

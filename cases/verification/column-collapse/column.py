@@ -38,7 +38,7 @@ import numpy as np
 from foamlib import FoamFieldFile, FoamFile
 
 from foam_bulk.model.lube import lube_runout
-from foam_bulk.openfoam import run_env
+from foam_bulk.openfoam import TWO_PHASE_SOLVER, run_env, solver_binary
 
 TEMPLATE = Path(__file__).resolve().parent
 WEDGE_HALF_ANGLE = math.radians(2.5)
@@ -183,7 +183,8 @@ def run(case: Path, ke_ratio: float = 1e-3, poll: float = 0.5) -> RunResult:
     log = (case / "log.interFoam").open("w")
     cpu = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.monotonic()
-    proc = subprocess.Popen(["interFoam"], cwd=case, env=run_env(), stdout=log,
+    solver = solver_binary(TWO_PHASE_SOLVER)  # foam-bulk's bulkInterFoam, as foam-bulk run
+    proc = subprocess.Popen([solver], cwd=case, env=run_env(), stdout=log,
                             stderr=subprocess.STDOUT, text=True)
     stopped = 0.0
     while proc.poll() is None:

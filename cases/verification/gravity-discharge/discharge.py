@@ -40,7 +40,6 @@ import math
 import resource
 import shutil
 import subprocess
-
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -51,9 +50,8 @@ from foamlib import FoamFile
 
 from foam_bulk.model.janssen import GRAVITY
 from foam_bulk.model.material import tan_phi_beta_of_phi_i
-from foam_bulk.openfoam import run_env
+from foam_bulk.openfoam import TWO_PHASE_SOLVER, run_env, solver_binary
 from foam_bulk.post import discharge_rates as rates
-
 
 TEMPLATE = Path(__file__).resolve().parent
 WEDGE_HALF_ANGLE = math.radians(2.5)
@@ -283,7 +281,8 @@ def run(case: Path, poll: float = 0.5) -> RunResult:
     log = (case / "log.interFoam").open("w")
     cpu = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.monotonic()
-    proc = subprocess.Popen(["interFoam"], cwd=case, env=run_env(), stdout=log,
+    solver = solver_binary(TWO_PHASE_SOLVER)  # foam-bulk's bulkInterFoam, as foam-bulk run
+    proc = subprocess.Popen([solver], cwd=case, env=run_env(), stdout=log,
                             stderr=subprocess.STDOUT, text=True)
     stopped = 0.0
     while proc.poll() is None:
