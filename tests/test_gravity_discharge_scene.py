@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import pyvista as pv
 from foamlib import FoamFile
 from sand_material import fit_sand
 
@@ -151,6 +152,11 @@ def test_an_emptied_silo_stops_and_says_so(sand: Path) -> None:
     assert main(["report", str(case), "-q", "--no-render"]) == 0
     rep = json.loads((case / "report" / "report.json").read_text())
     assert rep["mass_discharged_fraction"] > 0.8
+    out = case / "cells.vtu"
+    assert main(["export", str(case), "-o", str(out), "-q"]) == 0
+    cells = pv.read(out)
+    assert "alpha.powder" in cells.cell_data and "p_rgh" in cells.cell_data
+    assert float(np.min(cells.cell_data["alpha.powder"])) < 0.01  # the silo is mostly air
 
 
 @pytest.mark.openfoam
@@ -174,6 +180,11 @@ def test_empty_watch(tmp_path: Path) -> None:
     waits."""
     (tmp_path / "system").mkdir()
     (tmp_path / "system" / "controlDict").write_text("functions { siloPowder {} }\n")
+    scene = {"values": {"outlet": {"type": {"value": "feeder"}}}}
+    (tmp_path / "scene.json").write_text(json.dumps(scene))
+    assert EmptyWatch.of(tmp_path) is None  # a feeder's silo runs to its end time
+    scene["values"]["outlet"]["type"]["value"] = "free"
+    (tmp_path / "scene.json").write_text(json.dumps(scene))
     watch = EmptyWatch.of(tmp_path)
     assert watch is not None and watch.stop_fraction is None
     t = np.arange(1, 401) * 1e-3  # 0.4 s
