@@ -3,8 +3,10 @@ as the powder phase's viscosity, Newtonian air, the atmosphere at the top, gh = 
 run judges p_rgh and catches a blow-up, report reads the effective pressure.
 
 The silo is the fitted cohesionless sand (tests/sand_material.py) in a flat-bottomed silo
-0.4 m wide and high; interFoam on a hopper's mesh is refused (the packaged solver's
-fvc::reconstruct is wrong there: docs/numerics/2026-12-18-interfoam-hopper.md).
+0.4 m wide and high, and with a 30 deg hopper: on a hopper's mesh the packaged interFoam's
+fvc::reconstruct is wrong and it diverges in its first step; foam-bulk runs its own build
+with the reconstruction written out, bulkInterFoam (src/bulkInterFoam, make solver;
+docs/numerics/2026-12-18-interfoam-hopper.md).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 from foamlib import FoamFile
 from sand_material import fit_sand
@@ -44,6 +47,10 @@ def sand(tmp_path_factory: pytest.TempPathFactory) -> Path:
     fit_sand(d)
     (d / "scene.toml").write_text(SCENE)
     return d
+
+
+#: the scene with a 30 deg hopper below the shaft (128 cells at "coarse")
+HOPPER = ("--set", "silo.hopper_half_angle_deg=30")
 
 
 def _make(sand: Path, name: str, *extra: str) -> Path:
@@ -95,12 +102,10 @@ def test_one_phase_has_no_air(sand: Path) -> None:
 
 
 @pytest.mark.parametrize(("extra", "needle"), [
-    (["--set", "silo.hopper_half_angle_deg=30"],
-     "hopper_half_angle_deg = 30 with [solver] name = \"interFoam\": expected 90"),
     (["--set", "wall.type=friction", "--set", "wall.friction_angle_deg=20"],
      "type = \"friction\" with [solver] name = \"interFoam\": expected \"noSlip\""),
     (["--set", "air.density=-1"], "air.density"),
-], ids=["hopper", "friction-wall", "negative-air"])
+], ids=["friction-wall", "negative-air"])
 def test_refused(sand: Path, capsys: pytest.CaptureFixture[str], extra: list[str],
                  needle: str) -> None:
     case = sand / "refused"
@@ -154,3 +159,54 @@ def test_the_wall_loads_are_the_single_phase_ones(sand: Path) -> None:
         loads[solver] = (rep["max_wall_normal_stress_Pa"], rep["max_wall_shear_stress_Pa"])
     for two, one in zip(loads["interFoam"], loads["pimpleFoam"], strict=True):
         assert two == pytest.approx(one, rel=0.05)
+
+
+def _ran(case: Path) -> str:
+    """The binary run.json says the solver stage started."""
+    run = json.loads((case / "run.json").read_text())
+    return next(s["command"] for s in run["stages"] if s["name"] == run["solver"])
+
+
+@pytest.mark.openfoam
+def test_a_hopper_loads_as_single_phase(sand: Path) -> None:
+    """The 30 deg hopper fed for 0.1 s with air above (foam-bulk's bulkInterFoam) and
+    without (pimpleFoam, to steady): interFoam reaches its end time, and the wall loads
+    agree within 6 % (measured: max normal -1.0 %, hopper mean normal -3.1 %, max shear
+    +3.4 %, the same mesh and plug-in)."""
+    loads = {}
+    for solver in ("interFoam", "pimpleFoam"):
+        case = _make(sand, f"hopper-{solver}", *HOPPER, "--set", f"solver.name={solver}",
+                     "--set", "solver.end_time=0.1", "--set", "solver.mesh_sequence=false")
+        assert main(["run", str(case), "-q"]) in (0, 1)
+        run = json.loads((case / "run.json").read_text())
+        assert run["status"] in ("finished", "discharged", "converged"), run["reason"]
+        assert main(["report", str(case), "-q", "--no-render"]) == 0
+        rep = json.loads((case / "report/report.json").read_text())
+        loads[solver] = (rep["max_wall_normal_stress_Pa"], rep["hopper_mean_normal_stress_Pa"],
+                         rep["max_wall_shear_stress_Pa"])
+        if solver == "interFoam":
+            assert _ran(case).endswith("/bulkInterFoam")
+            assert math.isclose(run["last_time"], 0.1, rel_tol=1e-6)
+    for two, one in zip(loads["interFoam"], loads["pimpleFoam"], strict=True):
+        assert two == pytest.approx(one, rel=0.06)
+
+
+@pytest.mark.openfoam
+def test_a_hopper_discharges(sand: Path) -> None:
+    """The 30 deg hopper with a free outlet (mu(I), d = 1 mm, the outlet resolved: 1,760
+    cells) for 0.2 s: the powder flows out of the hopper, the report's rate history is
+    positive at the end and what it carries out is the silo's loss."""
+    case = _make(sand, "hopper-free", *HOPPER, "--set", "outlet.type=free", "--set",
+                 "model.rheology=muI", "--set", "material.particle_size=1e-3",
+                 "--set", "solver.end_time=0.2")
+    assert main(["run", str(case), "-q"]) == 0
+    run = json.loads((case / "run.json").read_text())
+    assert run["status"] == "discharged" and math.isclose(run["last_time"], 0.2, rel_tol=1e-6)
+    assert _ran(case).endswith("/bulkInterFoam")
+    assert main(["report", str(case), "-q", "--no-render"]) == 0
+    rep = json.loads((case / "report/report.json").read_text())
+    rate = np.asarray(rep["mass_flow_rate_history"])
+    assert len(rate) >= 4 and np.all(np.isfinite(rate)) and rate[-1, 1] > 0
+    out = float(np.sum(rate[:, 1]) * rep["discharge_bin_s"])  # kg through the outlet
+    lost = rep["mass_discharged_fraction"] * rep["fill_mass_kg"]
+    assert lost > 0 and out == pytest.approx(lost, rel=0.1)  # the last bin is dropped
