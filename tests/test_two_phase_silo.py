@@ -210,3 +210,17 @@ def test_a_hopper_discharges(sand: Path) -> None:
     out = float(np.sum(rate[:, 1]) * rep["discharge_bin_s"])  # kg through the outlet
     lost = rep["mass_discharged_fraction"] * rep["fill_mass_kg"]
     assert lost > 0 and out == pytest.approx(lost, rel=0.1)  # the last bin is dropped
+
+
+def test_a_missing_build_stops_before_any_process(sand: Path, tmp_path: Path,
+                                                  monkeypatch: pytest.MonkeyPatch,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    """interFoam cases run foam-bulk's bulkInterFoam: without it the run stops at once,
+    with the fix (make solver)."""
+    case = _make(sand, "no-solver", *HOPPER)
+    monkeypatch.setenv("FOAM_BULK_BIN", str(tmp_path))
+    assert main(["run", str(case), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert f"{tmp_path}/bulkInterFoam: foam-bulk's solver bulkInterFoam" in err
+    assert "run 'make solver'" in err
+    assert not (case / "log.blockMesh").exists()
