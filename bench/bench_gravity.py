@@ -15,6 +15,12 @@ Runs (one at a time, one core):
   Beverloo, Leniger and van de Velde, Chem. Eng. Sci. 15, 1961), the fitted exponent of W
   against D_o - k d and a free fit of C and k (foam_bulk.post.discharge_rates);
 - the hourglass: D25 and D45 filled to 1 and to 2 D_s;
+- hoppers of 20 and 45 deg half-angle (H20-, H45-): D25 and D45, and the hourglass pair
+  of H45-D25 (the report's flow pattern at the end; Beverloo's is a flat bottom's rate);
+- the cohesive example powder (cases/example-powder, drucker-prager, nuMax 100 m2/s as
+  the column collapse's) in a 10 deg hopper of 1.2 m, 2 s, its outlet 0.7 and 1.3 times
+  Jenike's critical outlet (Arnold & McLean's flow factor, foam_bulk.model.arching): it
+  should arch (next to nothing discharged) below and flow above;
 - ``--set KEY=VALUE`` passes a scene override to every run (``model.nu_max=0.03``).
 
 The table prints per run: cells, outlet cells, the simulated time, the run's wall time,
@@ -22,7 +28,7 @@ its solvers' CPU time per simulated second (the target: under 2 minutes for the 
 flat case; CPU time, as other jobs may share the cores), the steady part, W, Beverloo's
 W, their ratio and the discharged fraction.
 
-Run: ``make bench-discharge`` (about 20 minutes on one core), or
+Run: ``make bench-discharge`` (about 45 minutes on one core), or
 ``python bench/bench_gravity.py [--only D25 ...] [--keep DIR] [--json FILE]``.
 """
 
@@ -43,9 +49,13 @@ import numpy as np
 from bench_collapse import sand_material
 
 from foam_bulk.cli import main as foam_bulk
+from foam_bulk.model.arching import critical_outlet
+from foam_bulk.model.material import load_material
+from foam_bulk.openfoam import project_root
 from foam_bulk.post.discharge_rates import fitted_c_k, fitted_exponent
 
 D = 1e-3  # the particle size [m]
+EXAMPLE = project_root() / "cases" / "example-powder" / "material.json"
 SCENE = """
 [material]
 file = "{material}"
@@ -54,7 +64,7 @@ particle_size = {d}
 [silo]
 diameter = {d_s}
 height = {height}
-hopper_half_angle_deg = 90.0
+hopper_half_angle_deg = {hopper}
 outlet_diameter = {d_o}
 
 [wall]
@@ -64,28 +74,60 @@ type = "noSlip"
 type = "free"
 
 [model]
-rheology = "muI"
+rheology = "{rheology}"
 
 [solver]
 name = "interFoam"
 end_time = {end}
 """
-#: name -> (D_o / d, fill / D_s, end time [s])
-RUNS: dict[str, tuple[float, float, float]] = {
-    "D15": (15, 1.5, 1.0), "D20": (20, 1.5, 1.0), "D25": (25, 1.5, 1.0),
-    "D35": (35, 1.5, 1.0), "D45": (45, 1.5, 1.0),
-    "D25-fill1": (25, 1.0, 1.0), "D25-fill2": (25, 2.0, 1.0),
-    "D45-fill1": (45, 1.0, 1.0), "D45-fill2": (45, 2.0, 1.0),
+#: name -> (D_o / d, fill / D_s, end time [s], hopper half-angle [deg]; 90: flat)
+RUNS: dict[str, tuple[float, float, float, float]] = {
+    "D15": (15, 1.5, 1.0, 90), "D20": (20, 1.5, 1.0, 90), "D25": (25, 1.5, 1.0, 90),
+    "D35": (35, 1.5, 1.0, 90), "D45": (45, 1.5, 1.0, 90),
+    "D25-fill1": (25, 1.0, 1.0, 90), "D25-fill2": (25, 2.0, 1.0, 90),
+    "D45-fill1": (45, 1.0, 1.0, 90), "D45-fill2": (45, 2.0, 1.0, 90),
+    "H20-D25": (25, 1.5, 1.0, 20), "H20-D45": (45, 1.5, 1.0, 20),
+    "H45-D25": (25, 1.5, 1.0, 45), "H45-D45": (45, 1.5, 1.0, 45),
+    "H45-D25-fill1": (25, 1.0, 1.0, 45), "H45-D25-fill2": (25, 2.0, 1.0, 45),
 }
+#: the cohesive example powder (cases/example-powder) in a 10 deg hopper of 1.2 m, its
+#: outlet a share of Jenike's critical outlet (foam_bulk.model.arching): name -> share
+COHESIVE: dict[str, float] = {"COH-0.7": 0.7, "COH-1.3": 1.3}
+COHESIVE_SILO = {"diameter": 1.2, "height": 3.0, "hopper": 10.0, "end": 2.0}
+
+
+def _scene(name: str, material: Path) -> tuple[str, float, float]:
+    """The scene of run ``name``: its text, D_o / d (or the share of Jenike's critical
+    outlet) and the fill over D_s."""
+    if name in COHESIVE:
+        s = COHESIVE_SILO
+        d_o = COHESIVE[name] * jenike_outlet()
+        text = SCENE.format(material=EXAMPLE, d=D, d_s=s["diameter"], height=s["height"],
+                            d_o=f"{d_o:.4f}", end=s["end"], hopper=s["hopper"],
+                            rheology="drucker-prager")
+        text = text.replace(f"particle_size = {D}\n", "").replace(
+            'rheology = "drucker-prager"', 'rheology = "drucker-prager"\nnu_max = 100.0')
+        return text, COHESIVE[name], s["height"] / s["diameter"]
+    ratio, fill, end, hopper = RUNS[name]
+    d_o = ratio * D
+    return SCENE.format(material=material, d=D, d_s=4 * d_o, height=fill * 4 * d_o, d_o=d_o,
+                        end=end, hopper=hopper, rheology="muI"), ratio, fill
+
+
+def jenike_outlet() -> float:
+    """Jenike's critical outlet [m] of the example powder in the cohesive runs' hopper."""
+    material = load_material(EXAMPLE)
+    res = critical_outlet(material, material.drucker_prager.rho_b0,
+                          COHESIVE_SILO["hopper"], 0.5)
+    assert res.critical_outlet_m is not None
+    return res.critical_outlet_m
 
 
 def discharge(root: Path, material: Path, name: str, sets: list[str]) -> dict[str, Any]:
     """One scene made, run and reported; its numbers."""
-    ratio, fill, end = RUNS[name]
-    d_o = ratio * D
+    text, ratio, fill = _scene(name, material)
     scene = root / f"{name}.toml"
-    scene.write_text(SCENE.format(material=material, d=D, d_s=4 * d_o, height=fill * 4 * d_o,
-                                  d_o=d_o, end=end))
+    scene.write_text(text)
     case = root / name
     extra = [a for s in sets for a in ("--set", s)]
     wall = cpu = 0.0
@@ -101,7 +143,9 @@ def discharge(root: Path, material: Path, name: str, sets: list[str]) -> dict[st
     rep = json.loads((case / "report" / "report.json").read_text())
     run = json.loads((case / "run.json").read_text())
     geometry = json.loads((case / "scene.json").read_text())["geometry"]
-    return {"name": name, "outlet_over_d": ratio, "fill_over_ds": fill, "d_o": d_o,
+    return {"name": name, "outlet_over_d": ratio, "fill_over_ds": fill,
+            "d_o": float(json.loads((case / "scene.json").read_text())["values"]["silo"]
+                         ["outlet_diameter"]["value"]),
             "cells": geometry["cells"], "outlet_cells": geometry["outlet_cells"],
             "t_end": run["last_time"], "wall_s": wall, "cpu_s": cpu, "status": run["status"],
             "steady": rep["discharge_steady"], "steady_s": rep.get("mass_flow_rate_steady_s"),
@@ -121,11 +165,12 @@ def _row(r: dict[str, Any]) -> str:
         return f"{r['name']:<10} FAILED: {r['failed']}"
     part = "not steady" if not r["steady"] else f"{r['steady_s'][0]:.2f}-{r['steady_s'][1]:.2f}"
     w = "-" if r["w"] is None else f"{r['w']:.4g}"
+    bev = "-" if r["beverloo"] is None else f"{r['beverloo']:.4g}"
     ratio = "-" if r["ratio"] is None else f"{r['ratio']:.3f}"
     per_s = r["cpu_s"] / r["t_end"] if r["t_end"] else float("nan")
     return (f"{r['name']:<10} {r['outlet_over_d']:>4g} {r['fill_over_ds']:>4g} {r['cells']:>6}"
             f" {r['outlet_cells']:>4} {r['t_end']:>6.2f} {r['wall_s']:>7.1f} {per_s:>7.1f}"
-            f" {part:>11} {w:>8} {r['beverloo']:>8.4g} {ratio:>6} {r['discharged']:>6.3f}")
+            f" {part:>11} {w:>8} {bev:>8} {ratio:>6} {r['discharged']:>6.3f}")
 
 
 def summary(rows: list[dict[str, Any]]) -> list[str]:
@@ -155,7 +200,8 @@ def summary(rows: list[dict[str, Any]]) -> list[str]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--only", nargs="+", choices=list(RUNS), default=list(RUNS))
+    parser.add_argument("--only", nargs="+", choices=[*RUNS, *COHESIVE],
+                        default=[*RUNS, *COHESIVE])
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="a scene override for every run")
     parser.add_argument("--keep", type=Path, help="keep the cases in this folder")
