@@ -18,7 +18,7 @@ Runs (one at a time, one core):
 - hoppers of 20 and 45 deg half-angle (H20-, H45-): D25 and D45, and the hourglass pair
   of H45-D25 (the report's flow pattern at the end; Beverloo's is a flat bottom's rate);
 - the cohesive example powder (cases/example-powder, drucker-prager, nuMax 100 m2/s as
-  the column collapse's) in a 10 deg hopper of 1.2 m, 2 s, its outlet 0.7 and 1.3 times
+  the column collapse's) in a 10 deg hopper of 1.2 m, 0.5 s, its outlet 0.7 and 1.3 times
   Jenike's critical outlet (Arnold & McLean's flow factor, foam_bulk.model.arching): it
   should arch (next to nothing discharged) below and flow above;
 - ``--set KEY=VALUE`` passes a scene override to every run (``model.nu_max=0.03``).
@@ -93,7 +93,7 @@ RUNS: dict[str, tuple[float, float, float, float]] = {
 #: the cohesive example powder (cases/example-powder) in a 10 deg hopper of 1.2 m, its
 #: outlet a share of Jenike's critical outlet (foam_bulk.model.arching): name -> share
 COHESIVE: dict[str, float] = {"COH-0.7": 0.7, "COH-1.3": 1.3}
-COHESIVE_SILO = {"diameter": 1.2, "height": 3.0, "hopper": 10.0, "end": 2.0}
+COHESIVE_SILO = {"diameter": 1.2, "height": 3.0, "hopper": 10.0, "end": 0.5}
 
 
 def _scene(name: str, material: Path) -> tuple[str, float, float]:
