@@ -15,8 +15,8 @@ Runs (one at a time, one core):
   Beverloo, Leniger and van de Velde, Chem. Eng. Sci. 15, 1961), the fitted exponent of W
   against D_o - k d and a free fit of C and k (foam_bulk.post.discharge_rates);
 - the hourglass: D25 and D45 filled to 1 and to 2 D_s;
-- hoppers of 20 and 45 deg half-angle (H20-, H45-): D25 and D45, and the hourglass pair
-  of H45-D25 (the report's flow pattern at the end; Beverloo's is a flat bottom's rate);
+- hoppers of 20 and 45 deg half-angle (H20-, H45-): D25 and D45, and the hourglass pairs
+  at D25 (the report's flow pattern at the end; Beverloo's is a flat bottom's rate);
 - the cohesive example powder (cases/example-powder, drucker-prager, nuMax 100 m2/s as
   the column collapse's) in a 10 deg hopper of 1.2 m, 0.5 s, its outlet 0.7 and 1.3 times
   Jenike's critical outlet (Arnold & McLean's flow factor, foam_bulk.model.arching): it
@@ -88,6 +88,7 @@ RUNS: dict[str, tuple[float, float, float, float]] = {
     "D45-fill1": (45, 1.0, 1.0, 90), "D45-fill2": (45, 2.0, 1.0, 90),
     "H20-D25": (25, 1.5, 1.0, 20), "H20-D45": (45, 1.5, 1.0, 20),
     "H45-D25": (25, 1.5, 1.0, 45), "H45-D45": (45, 1.5, 1.0, 45),
+    "H20-D25-fill1": (25, 1.0, 1.0, 20), "H20-D25-fill2": (25, 2.0, 1.0, 20),
     "H45-D25-fill1": (25, 1.0, 1.0, 45), "H45-D25-fill2": (25, 2.0, 1.0, 45),
 }
 #: the cohesive example powder (cases/example-powder) in a 10 deg hopper of 1.2 m, its
@@ -187,7 +188,7 @@ def summary(rows: list[dict[str, Any]]) -> list[str]:
                      f"k = {k:.2f} (Beverloo 0.58, 1.5)")
     else:
         lines.append("fewer than two steady outlets: no fit")
-    for base in ("D25", "D45"):
+    for base in ("D25", "D45", "H20-D25", "H45-D25"):
         a, b = ok.get(f"{base}-fill1"), ok.get(f"{base}-fill2")
         if a and b:
             diff = abs(a["w"] - b["w"]) / (0.5 * (a["w"] + b["w"]))
