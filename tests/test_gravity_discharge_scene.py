@@ -94,6 +94,10 @@ def test_the_outlet_is_resolved_and_free(sand: Path) -> None:
     assert medium["geometry"]["outlet_cells"] == 16
     given = _make(sand, "given", "--set", "mesh.cells_radial=16")
     assert json.loads((given / "scene.json").read_text())["geometry"]["outlet_cells"] == 4
+    # a hopper's section narrows to the outlet: the level's radial cells all cross it
+    hopper = _make(sand, "hopper", "--set", "silo.hopper_half_angle_deg=30")
+    geometry = json.loads((hopper / "scene.json").read_text())["geometry"]
+    assert geometry["outlet_cells"] == 8 and geometry["hopper_height_m"] > 0
 
 
 def test_stop_fraction_is_checked_and_dropped_elsewhere(sand: Path,

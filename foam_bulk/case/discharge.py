@@ -9,8 +9,9 @@ What this module adds to the two-phase silo of :mod:`foam_bulk.case.two_phase`:
   :data:`DISCHARGE_DEFAULTS` (PISO, nuMax 0.1 m2/s, the local strain rate), maxCo and
   maxAlphaCo :data:`MAX_COURANT`, the step Courant MAX_COURANT at Beverloo's velocity
   scale sqrt(g D_o) in the smallest cell;
-- the mesh: ``LEVELS[level]`` cells across the outlet's radius (8 at ``coarse``), so
-  ``[mesh] cells_radial`` is that times R/r_out where the scene gives none;
+- the mesh: ``LEVELS[level]`` cells across the outlet's radius (8 at ``coarse``): a flat
+  bottom's ``[mesh] cells_radial`` is that times R/r_out where the scene gives none (a
+  hopper's radial cells all cross its outlet);
 - the outlet: p_rgh prghTotalPressure 0 (the atmosphere below the outlet), U and
   alpha.powder inletOutlet (the powder leaves freely, nothing enters).
 
@@ -70,9 +71,11 @@ def discharge_numerics(d: Draft) -> None:
 
 
 def outlet_resolution(d: Draft, silo: SiloGeometry) -> None:
-    """``[mesh] cells_radial`` of a gravity discharge: LEVELS[level] cells across the
-    outlet's radius (the shaft's cells as wide), where the scene gives none."""
-    if not is_gravity_discharge(d.values) or d.given("mesh.cells_radial"):
+    """``[mesh] cells_radial`` of a flat-bottomed gravity discharge: LEVELS[level] cells
+    across the outlet's radius (the shaft's cells as wide), where the scene gives none. A
+    hopper's section narrows to the outlet, so all its radial cells cross it already."""
+    if (not is_gravity_discharge(d.values) or d.given("mesh.cells_radial")
+            or not silo.flat_bottom):
         return
     level = d.values["mesh.level"]
     across = LEVELS[level]
