@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 from foam_bulk._util import replace_atomically, save_figure
 from foam_bulk.post.flow_pattern import SLIDE_FRACTION
 from foam_bulk.post.foam_fields import cell_values
+from foam_bulk.post.gravity_discharge import cell_extents
 from foam_bulk.post.numbers import ReportNumbers
 from foam_bulk.post.times import written_times
 
@@ -73,15 +74,9 @@ def _history_figure(n: ReportNumbers, name: str) -> Figure:
 
 def _section(grid: Any) -> Array:
     """The cells as quads of their x-z extent, then mirrored about the axis."""
-    conn = np.asarray(grid.cell_connectivity)
-    start = np.asarray(grid.cell_offsets, dtype=np.int64)[:-1]
-    x = np.asarray(grid.points[:, 0], dtype=float)[conn]
-    z = np.asarray(grid.points[:, 2], dtype=float)[conn]
-    a, b = np.minimum.reduceat(x, start), np.maximum.reduceat(x, start)
-    c, d = np.minimum.reduceat(z, start), np.maximum.reduceat(z, start)
+    a, b, c, d = cell_extents(grid)
     quads = np.stack([np.column_stack(p) for p in ((a, c), (b, c), (b, d), (a, d))], axis=1)
-    mirrored = quads * np.array([-1.0, 1.0])
-    return np.concatenate([quads, mirrored])
+    return np.concatenate([quads, quads * np.array([-1.0, 1.0])])
 
 
 @dataclass(frozen=True)

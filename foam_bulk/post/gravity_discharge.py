@@ -34,7 +34,7 @@ from foam_bulk.post.discharge_rates import STEADY_MIN_S, STEADY_TOL, Steady, bin
 from foam_bulk.post.loads import flux_factor
 from foam_bulk.post.reader import CaseData
 
-__all__ = ["BIN_S", "FLUX_OBJECT", "SILO_OBJECT", "Discharge", "discharge_keys",
+__all__ = ["BIN_S", "FLUX_OBJECT", "SILO_OBJECT", "Discharge", "cell_extents", "discharge_keys",
            "discharge_numbers", "read_discharge"]
 
 Array = NDArray[np.float64]
@@ -75,16 +75,24 @@ def _time_of(name: str) -> float:
         return 0.0
 
 
+def cell_extents(grid: Any) -> tuple[Array, Array, Array, Array]:
+    """Each cell's (x_min, x_max, z_min, z_max) [m] from its points (pyvista grid)."""
+    conn = np.asarray(grid.cell_connectivity)
+    start = np.asarray(grid.cell_offsets, dtype=np.int64)[:-1]
+    x = np.asarray(grid.points[:, 0], dtype=float)[conn]
+    z = np.asarray(grid.points[:, 2], dtype=float)[conn]
+    return (np.minimum.reduceat(x, start), np.maximum.reduceat(x, start),
+            np.minimum.reduceat(z, start), np.maximum.reduceat(z, start))
+
+
 def _level_of(grid: Any) -> tuple[Array, Array]:
     """(volume below z, z) at the tops of the mesh's cell layers, from 0 at its bottom."""
     sizes = grid.compute_cell_sizes(length=False, area=False, volume=True)
     volume = np.abs(np.asarray(sizes.cell_data["Volume"], dtype=float))
-    z = np.asarray(grid.points[:, 2], dtype=float)
-    offset = np.asarray(grid.cell_offsets, dtype=np.int64)
-    top = np.round(np.maximum.reduceat(z[np.asarray(grid.cell_connectivity)], offset[:-1]), 9)
-    tops, where = np.unique(top, return_inverse=True)
+    _x0, _x1, z0, z1 = cell_extents(grid)
+    tops, where = np.unique(np.round(z1, 9), return_inverse=True)
     below = np.cumsum(np.bincount(where, weights=volume))
-    return np.concatenate([[0.0], below]), np.concatenate([[float(z.min())], tops])
+    return np.concatenate([[0.0], below]), np.concatenate([[float(z0.min())], tops])
 
 
 def read_discharge(case: Path, grid: Any, shape: str, rho_b: float) -> Discharge | None:

@@ -117,15 +117,15 @@ def cell_count(case: Path) -> int | None:
     return total or None
 
 
-def scene_settings(case: Path) -> dict[str, Any]:
-    """The ``[solver]`` values of the case's scene.json ({} without one)."""
+def scene_settings(case: Path, section: str = "solver") -> dict[str, Any]:
+    """The ``[section]`` values of the case's scene.json ({} without one)."""
     path = case / "scene.json"
     if not path.is_file():
         return {}
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
-        solver = data["values"]["solver"]
-        return {k: v["value"] for k, v in solver.items()}
+        values = data["values"][section]
+        return {k: v["value"] for k, v in values.items()}
     except (OSError, ValueError, KeyError, TypeError):
         return {}
 

@@ -11,12 +11,11 @@ zones); it stops earlier at scene.json's ``[outlet] stop_fraction``. Only a grav
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
-from typing import Any
 
 from foam_bulk.openfoam import DISCHARGE_FLUX_OBJECT as FLUX_OBJECT
 from foam_bulk.openfoam import DISCHARGE_SILO_OBJECT as SILO_OBJECT
+from foam_bulk.run.case_files import scene_settings
 from foam_bulk.run.rest import Tail
 
 __all__ = ["EMPTY_SHARE", "FLUX_OBJECT", "SILO_OBJECT", "WINDOW_S", "EmptyWatch"]
@@ -52,10 +51,10 @@ class EmptyWatch:
         control = case / "system" / "controlDict"
         if not control.is_file() or SILO_OBJECT not in control.read_text(encoding="utf-8"):
             return None
-        outlet = _outlet(case)
-        if outlet.get("type", {}).get("value") != "free":
+        outlet = scene_settings(case, "outlet")
+        if outlet.get("type") != "free":
             return None
-        value = outlet.get("stop_fraction", {}).get("value")
+        value = outlet.get("stop_fraction")
         return cls(case, float(value) if value is not None else None)
 
     def _read(self) -> None:
@@ -99,12 +98,7 @@ class EmptyWatch:
         return self.why or (f"{100 * self.discharged():.1f} % of the fill discharged by "
                             f"t = {self.left[0]:g} s")
 
-
-def _outlet(case: Path) -> dict[str, Any]:
-    """scene.json's [outlet] values ({} without a readable scene.json)."""
-    try:
-        scene = json.loads((case / "scene.json").read_text(encoding="utf-8"))
-        outlet = scene["values"]["outlet"]
-    except (OSError, ValueError, KeyError, TypeError):
-        return {}
-    return outlet if isinstance(outlet, dict) else {}
+    def at_end(self, end_time: float) -> tuple[str, str]:
+        """(status, reason) of a discharge that ran to its end time."""
+        self.at_rest()
+        return self.status, f"reached the end time {end_time:g} s: {self.reason()}"

@@ -76,6 +76,10 @@ class RestWatch:
         t, ke = self.last
         return self.rows >= MIN_ROWS and t > self.peak_time and ke < REST_RATIO * self.peak
 
+    def at_end(self, end_time: float) -> tuple[str, str] | None:
+        """A collapse that reaches its end time is judged as any run (None)."""
+        return None
+
     def reason(self) -> str:
         t, ke = self.last
         return (f"at rest at t = {t:g} s: the powder's kinetic energy {ke:.3g} is below "

@@ -315,10 +315,9 @@ class _Run:
         if state.converged(self.tol):  # the solver's own convergence control ended it
             self.converged_at = state.iteration
             return "converged", converged_reason(self.app, state, self.tol), None
-        if isinstance(self.rest, EmptyWatch):  # a gravity discharge: how far it got
-            self.rest.at_rest()
-            why = f"reached the end time {self.end_time:g} s: {self.rest.reason()}"
-            return self.rest.status, why, None
+        ended = self.rest.at_end(self.end_time) if self.rest is not None else None
+        if ended is not None:  # a gravity discharge: how far it got
+            return ended[0], ended[1], None
         res = residual_text(state.final_residuals, state.judged)
         reason = (f"reached the end time {self.end_time:g} without converging "
                   f"({res}; tolerance {self.tol:g})")

@@ -50,7 +50,7 @@ from foamlib import FoamFile
 
 from foam_bulk.model.janssen import GRAVITY
 from foam_bulk.model.material import tan_phi_beta_of_phi_i
-from foam_bulk.openfoam import TWO_PHASE_SOLVER, run_env, solver_binary
+from foam_bulk.openfoam import TWO_PHASE_SOLVER, function_object_rows, run_env, solver_binary
 from foam_bulk.post import discharge_rates as rates
 
 TEMPLATE = Path(__file__).resolve().parent
@@ -243,9 +243,7 @@ def history(case: Path, name: Path) -> np.ndarray:
     path = case / name
     if not path.exists():
         return np.zeros((0, 2))
-    rows = [line.split() for line in path.read_text().splitlines()
-            if line.strip() and not line.startswith("#")]
-    return np.array([[float(r[0]), float(r[1])] for r in rows if len(r) >= 2]).reshape(-1, 2)
+    return np.array(function_object_rows(path.read_text()), dtype=float).reshape(-1, 2)
 
 
 def is_empty(case: Path, empty_share: float = 0.01, window: float = 0.05) -> bool:
