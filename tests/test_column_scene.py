@@ -128,6 +128,7 @@ def test_collapse_to_rest(sand: Path) -> None:
         assert main(["run", str(case), "-q"]) == 0  # at rest counts as converged
         run = json.loads((case / "run.json").read_text())
         assert run["reason"].startswith("at rest at t = "), run["reason"]
+        assert "its area on the floor changed by" in run["reason"]  # the front stands
         assert main(["report", str(case), "-q"]) == 0
         col = json.loads((case / "report/report.json").read_text())["column"]
         assert col["at_rest"] and col["rheology"] == rheology
