@@ -25,7 +25,7 @@ import pyvista as pv
 from foamlib import FoamFile
 from sand_material import fit_sand
 
-from foam_bulk.case.discharge import COHESIVE_STEP
+from foam_bulk.case.discharge import VISCOUS_STEP
 from foam_bulk.cli import main
 from foam_bulk.post.discharge_rates import Steady
 from foam_bulk.post.gravity_discharge import Discharge, discharge_numbers
@@ -110,35 +110,23 @@ def test_the_outlet_is_resolved_and_free(sand: Path) -> None:
     assert FoamFile(own / "system/fvSolution")["PIMPLE", "nNonOrthogonalCorrectors"] == 1
 
 
-def test_a_cohesive_powder_takes_the_viscous_step(sand: Path) -> None:
-    """The example powder (d0 348 Pa) at nuMax 100 m2/s: its rigid zones sit at nuMax, so
-    the derived step is COHESIVE_STEP dx_min^2/nuMax, below the Courant step; the
-    cohesionless sand keeps its Courant step, and a given step above the cap is noted."""
-    example = Path(__file__).parents[1] / "cases" / "example-powder" / "material.json"
-    text = SCENE.format(diameter=1.2, height=3.0, end=0.5).replace(
-        '"material.json"', f'"{example}"').replace("particle_size = 1e-3\n", "")
-    (sand / "cohesive.toml").write_text(text.replace('"muI"', '"drucker-prager"').replace(
-        "hopper_half_angle_deg = 90.0", "hopper_half_angle_deg = 10.0").replace(
-        "outlet_diameter = 0.05", "outlet_diameter = 0.35"))
-    sand_step = json.loads((_make(sand, "sand-step", "--set", "model.nu_max=100")
-                            / "scene.json").read_text())["values"]["solver"]["delta_t"]
-    assert sand_step["source"].startswith("gravity discharge: Courant")
-    record = json.loads((_make(sand, "cohesive", "--set", "model.nu_max=100",
-                               scene="cohesive.toml") / "scene.json").read_text())
+def test_the_step_is_the_viscous_one(sand: Path) -> None:
+    """At nuMax 0.1 m2/s the scene's step is VISCOUS_STEP dx_min^2/nuMax, below its Courant
+    step; at nuMax 0.01 the Courant step is the smaller; a given step above the cap is
+    kept and noted."""
+    record = json.loads((_make(sand, "step") / "scene.json").read_text())
     step = record["values"]["solver"]["delta_t"]
-    assert "cohesive powder" in step["source"], step
+    assert "dx_min^2/nuMax" in step["source"], step
     dx = float(step["source"].split("dx_min = ")[1].split(" m")[0])
-    assert step["value"] == pytest.approx(COHESIVE_STEP * dx**2 / 100.0, rel=5e-3)  # 3 digits
-    given = json.loads((_make(sand, "cohesive-given", "--set", "model.nu_max=100", "--set",
-                              "solver.delta_t=1e-3", scene="cohesive.toml")
+    assert step["value"] == pytest.approx(VISCOUS_STEP * dx**2 / 0.1, rel=5e-3)  # 3 digits
+    fluid = json.loads((_make(sand, "step-fluid", "--set", "model.nu_max=0.01")
+                        / "scene.json").read_text())["values"]["solver"]["delta_t"]
+    assert fluid["source"].startswith("gravity discharge: Courant")
+    assert step["value"] < fluid["value"] < 10 * step["value"]
+    given = json.loads((_make(sand, "step-given", "--set", "solver.delta_t=1e-3")
                         / "scene.json").read_text())
     assert given["values"]["solver"]["delta_t"]["value"] == pytest.approx(1e-3)
-    assert any("cohesive powder's discharge may burst" in n for n in given["notes"])
-    # at the default nuMax (0.1 m2/s) the cap is far above the Courant step
-    default = json.loads((_make(sand, "cohesive-default", scene="cohesive.toml")
-                          / "scene.json").read_text())["values"]["solver"]["delta_t"]
-    assert default["source"].startswith("gravity discharge: Courant")
-    assert step["value"] < 0.2 * default["value"]  # the same mesh's Courant step
+    assert any("rate depends on the step" in n for n in given["notes"])
 
 
 def test_stop_fraction_is_checked_and_dropped_elsewhere(sand: Path,

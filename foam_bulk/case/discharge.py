@@ -9,8 +9,7 @@ What this module adds to the two-phase silo of :mod:`foam_bulk.case.two_phase`:
   :data:`DISCHARGE_DEFAULTS` (PISO, nuMax 0.1 m2/s, the local strain rate), a hopper's
   :data:`HOPPER_NON_ORTHOGONAL` non-orthogonal correctors, maxCo and
   maxAlphaCo :data:`MAX_COURANT`, the step Courant MAX_COURANT at Beverloo's velocity
-  scale sqrt(g D_o) in the smallest cell, for a cohesive powder at most
-  :data:`COHESIVE_STEP` dx_min^2/nuMax;
+  scale sqrt(g D_o) in the smallest cell, at most :data:`VISCOUS_STEP` dx_min^2/nuMax;
 - the mesh: ``LEVELS[level]`` cells across the outlet's radius (8 at ``coarse``): a flat
   bottom's ``[mesh] cells_radial`` is that times R/r_out where the scene gives none (a
   hopper's radial cells all cross its outlet);
@@ -33,15 +32,12 @@ from foam_bulk.case.geometry import MeshCounts, SiloGeometry
 from foam_bulk.case.mesh import smallest_cell, viscous_step
 from foam_bulk.case.schema import LEVELS, Setting
 from foam_bulk.case.settings import Scene
-from foam_bulk.model.drucker_prager import cohesion_d
 from foam_bulk.model.janssen import GRAVITY
-from foam_bulk.model.material import Material
 from foam_bulk.openfoam import TWO_PHASE_SOLVER
 
-__all__ = ["COHESION_SHARE", "COHESIVE_STEP", "DISCHARGE_DEFAULTS", "HOPPER_NON_ORTHOGONAL",
-           "MAX_COURANT", "discharge_fields", "discharge_numerics",
-           "discharge_time_step", "hopper_correctors", "is_cohesive", "is_gravity_discharge",
-           "outlet_resolution"]
+__all__ = ["DISCHARGE_DEFAULTS", "HOPPER_NON_ORTHOGONAL", "MAX_COURANT", "VISCOUS_STEP",
+           "discharge_fields", "discharge_numerics", "discharge_time_step",
+           "hopper_correctors", "is_gravity_discharge", "outlet_resolution"]
 
 #: the verified discharge's numerics, where the scene leaves them (key -> value)
 DISCHARGE_DEFAULTS: dict[str, Any] = {
@@ -56,15 +52,13 @@ _WHY = "gravity discharge default: the verified case's (cases/verification/gravi
 #: them a 45 deg hopper on 32 cells across the radius pours out at 28 times Beverloo's rate
 #: and diverges (measured, docs/numerics/2026-12-18-gravity-discharge-scene.md)
 HOPPER_NON_ORTHOGONAL = 2
-#: a cohesive powder's step, at most COHESIVE_STEP dx_min^2/nuMax: its rigid zones sit at
-#: nuMax, where PISO's explicit viscous part needs it. Measured on the example powder (28
-#: cells across a hopper's radius, nuMax 100 m2/s) at K = dt nuMax/dx_min^2: a steady
-#: creep at 22, 38 and 50, bursts of 7 times it at 200, powder out through the top and a
-#: blow-up at 2500 (the Courant step); the cohesionless discharges run at K up to 150
-#: (docs/numerics/2026-12-18-gravity-discharge-scene.md)
-COHESIVE_STEP = 50.0
-#: the share of the friction above which a powder's cohesion counts (:func:`is_cohesive`)
-COHESION_SHARE = 0.01
+#: a discharge's step, at most VISCOUS_STEP dx_min^2/nuMax: PISO evaluates the powder's
+#: viscosity once per step, from the step before's strain rate, and treats part of the
+#: viscous stress explicitly, so a larger step changes the rate. Measured (the coarse 25 d
+#: flat silo, nuMax 0.1 m2/s; K = dt nuMax/dx_min^2): 0.186 kg/s at K 37 (the Courant
+#: step), 0.272 at 8.6 and at 2.6 (0.1 % apart); the cohesive example powder bursts out
+#: and blows up at K 2500 (docs/numerics/2026-12-18-gravity-discharge-scene.md)
+VISCOUS_STEP = 8.0
 _NON_ORTHOGONAL = "solver.non_orthogonal_correctors"
 _WHY_HOPPER = ("gravity discharge through a hopper: its cells are up to 45 deg "
                "non-orthogonal, uncorrected the pressure breaks down over the outlet")
@@ -118,32 +112,31 @@ def outlet_resolution(d: Draft, silo: SiloGeometry) -> None:
         f"outlet's radius ({silo.outlet_radius:g} m), {across} R/r_out across the shaft's")
 
 
-def discharge_time_step(d: Draft, silo: SiloGeometry, mesh: MeshCounts,
-                        material: Material) -> None:
-    """``[solver] delta_t`` of a gravity discharge, the first step and the largest:
-    Courant MAX_COURANT at sqrt(g D_o) in the smallest cell, for a cohesive powder at most
-    COHESIVE_STEP dx_min^2/nuMax, where the scene gives none; a given step above that cap
-    is noted."""
+def discharge_time_step(d: Draft, silo: SiloGeometry, mesh: MeshCounts) -> None:
+    """``[solver] delta_t`` of a gravity discharge, the first step and the largest: Courant
+    MAX_COURANT at sqrt(g D_o) in the smallest cell, at most VISCOUS_STEP dx_min^2/nuMax,
+    where the scene gives none; a given step above that cap is noted."""
     if not is_gravity_discharge(d.values):
         return
     dx, nu_max = smallest_cell(silo, mesh), d.values["model.nu_max"]
-    cap = viscous_step(dx, nu_max, COHESIVE_STEP) if is_cohesive(material, silo) else None
+    cap = viscous_step(dx, nu_max, VISCOUS_STEP)
     given = d.values["solver.delta_t"]
     if given is not None:
-        if cap is not None and given > cap:
+        if given > cap:
             d.notes.append(
-                f"{d.where('solver.delta_t')} = {given:g} s is above {COHESIVE_STEP:g} "
-                f"dx_min^2/nuMax = {cap:.3g} s: a cohesive powder's discharge may burst out "
-                "and blow up at such a step (its rigid zones sit at nuMax)")
+                f"{d.where('solver.delta_t')} = {given:g} s is above {VISCOUS_STEP:g} "
+                f"dx_min^2/nuMax = {cap:.3g} s: the discharge's rate depends on the step "
+                "there (the powder's viscosity lags a step behind its strain rate)")
         return
     speed = math.sqrt(GRAVITY * silo.outlet_diameter)
     dt = float(f"{MAX_COURANT * dx / speed:.3g}")
     why = (f"gravity discharge: Courant {MAX_COURANT:g} at sqrt(g D_o) = {speed:.3g} m/s in "
            f"the smallest cell ({dx:.4g} m)")
-    if cap is not None and cap < dt:
-        dt, why = cap, (f"gravity discharge of a cohesive powder: {COHESIVE_STEP:g} "
-                        f"dx_min^2/nuMax with dx_min = {dx:.4g} m and nuMax {nu_max:g} m2/s "
-                        "(its rigid zones sit at nuMax, PISO's explicit viscous part needs it)")
+    if cap < dt:
+        dt, why = cap, (f"gravity discharge: {VISCOUS_STEP:g} dx_min^2/nuMax with dx_min = "
+                        f"{dx:.4g} m and nuMax {nu_max:g} m2/s, below Courant {MAX_COURANT:g} "
+                        "(the powder's viscosity lags a step behind its strain rate: the "
+                        "rate is step-converged there)")
     d.values["solver.delta_t"] = dt
     d.records["solver.delta_t"] = Setting(
         dt, "s", f"{why}; the step adapts to maxCo {MAX_COURANT:g} below it")
@@ -164,12 +157,3 @@ def discharge_fields(scene: Scene) -> dict[str, dict[Any, Any]]:
             "type": "inletOutlet", "inletValue": 0.0, "value": 0.0}},
         "system/controlDict": {"maxCo": MAX_COURANT, "maxAlphaCo": MAX_COURANT},
     }
-
-
-def is_cohesive(material: Material, silo: SiloGeometry) -> bool:
-    """The cohesion d (eq 6) at the fill's weight over the silo's diameter, p = rho_b0 g D,
-    is more than COHESION_SHARE of the friction tan(phi_beta) p (a fitted cohesionless
-    material has a d0 and md of rounding size)."""
-    dp = material.drucker_prager
-    p = dp.rho_b0 * GRAVITY * silo.diameter
-    return cohesion_d(p, dp.d0, dp.md) > COHESION_SHARE * dp.tan_phi_beta * p

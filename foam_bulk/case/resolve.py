@@ -55,7 +55,7 @@ def load_scene(path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None
     material_path = (path.parent / values["material.file"]).resolve()
     material = _load_material(material_path, d.where("material.file"))
     records["material.file"] = Setting(str(material_path), "", records["material.file"].source)
-    discharge.discharge_time_step(d, silo, mesh, material)
+    discharge.discharge_time_step(d, silo, mesh)
     two_phase.check_two_phase(d)
     air = two_phase.air_settings(d)
     wall = derive.wall_settings(d)
