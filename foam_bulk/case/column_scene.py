@@ -52,6 +52,11 @@ class ColumnScene:
     records: dict[str, Setting]
     notes: list[str]
 
+    @property
+    def max_delta_t(self) -> float:
+        """controlDict's maxDeltaT [s] (:func:`largest_step`)."""
+        return largest_step(self.geometry.dx, self.model.nu_max)
+
     def as_json(self) -> dict[str, Any]:
         """scene.json: every value with its unit and source, the column and Lube's runout."""
         order = [f"{section}.{key}" for section, keys in SPEC.items() for key in keys]
@@ -70,7 +75,7 @@ class ColumnScene:
                 **g.as_json(), "lube_runout_ratio": lube,
                 "lube_runout_m": g.r0 * (1 + lube),
                 "lube_note": RUNOUT_LAWS[g.shape],
-                "max_delta_t_s": largest_step(g.dx, self.model.nu_max)},
+                "max_delta_t_s": self.max_delta_t},
             "rheology": {"value": self.model.rheology.name,
                          "why": self.records["model.rheology"].source},
             "notes": self.notes,

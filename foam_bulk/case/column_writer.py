@@ -22,7 +22,7 @@ from foamlib import FoamFieldFile
 
 from foam_bulk import __version__
 from foam_bulk.case import writer
-from foam_bulk.case.column import WEDGE_HALF_ANGLE, ColumnGeometry, largest_step
+from foam_bulk.case.column import WEDGE_HALF_ANGLE, ColumnGeometry
 from foam_bulk.case.column_scene import ColumnScene
 from foam_bulk.case.rheology import rheology_drop
 from foam_bulk.case.settings import Scene
@@ -85,7 +85,7 @@ def _write_into(scene: ColumnScene, case: Path) -> None:
     fill(f"{_T}system/blockMeshDict.{g.shape}", case / "system/blockMeshDict", _block(g))
     fill(f"{_T}system/controlDict", case / "system/controlDict",
          {"endTime": s.end_time, "deltaT": s.delta_t, "writeInterval": s.write_interval,
-          "maxDeltaT": largest_step(g.dx, scene.model.nu_max),
+          "maxDeltaT": scene.max_delta_t,
           "libs": [f'"{plugin_library().name}"']})
     fill(f"{_T}system/fvSchemes", case / "system/fvSchemes", {})
     fill(f"{_T}system/fvSolution", case / "system/fvSolution", _solution(scene))

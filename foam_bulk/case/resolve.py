@@ -55,7 +55,6 @@ def load_scene(path: Path | str, overrides: Mapping[str, tuple[Any, str]] | None
     material_path = (path.parent / values["material.file"]).resolve()
     material = _load_material(material_path, d.where("material.file"))
     records["material.file"] = Setting(str(material_path), "", records["material.file"].source)
-    discharge.discharge_time_step(d, silo, mesh)
     two_phase.check_two_phase(d)
     air = two_phase.air_settings(d)
     wall = derive.wall_settings(d)
@@ -176,12 +175,13 @@ def _check_transition(name: str, silo: SiloGeometry) -> None:
 
 
 def _silo_and_mesh(d: Draft) -> tuple[SiloGeometry, MeshCounts]:
-    """The silo and its mesh; a gravity discharge's numerics and outlet cells."""
+    """The silo and its mesh; a gravity discharge's numerics, outlet cells and step."""
     discharge.discharge_numerics(d)
     silo = _silo(d)
     discharge.outlet_resolution(d, silo)
     discharge.hopper_correctors(d, silo)
     mesh = _mesh(d, silo)
+    discharge.discharge_time_step(d, silo, mesh)
     return silo, mesh
 
 

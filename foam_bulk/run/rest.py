@@ -62,11 +62,9 @@ class RestWatch:
     #: what a run stopped by this watch ends as
     status = "converged"
 
-    def __init__(self, case: Path) -> None:
+    def __init__(self, case: Path, floor: bool) -> None:
         self.tail = Tail(case / "postProcessing" / KE_OBJECT)
-        control = (case / "system" / "controlDict").read_text(encoding="utf-8")
-        self.floor = Tail(case / "postProcessing" / FLOOR_OBJECT) if FLOOR_OBJECT in control \
-            else None
+        self.floor = Tail(case / "postProcessing" / FLOOR_OBJECT) if floor else None
         self.areas: list[tuple[float, float]] = []
         self.front_change: float | None = None
         self.peak = 0.0
@@ -76,11 +74,13 @@ class RestWatch:
 
     @classmethod
     def of(cls, case: Path) -> RestWatch | None:
-        """A watch if the case's controlDict has the function object, else None."""
+        """A watch if the case's controlDict has the energy's function object, else None;
+        it watches the front too if controlDict has the floor's."""
         control = case / "system" / "controlDict"
-        if not control.is_file() or KE_OBJECT not in control.read_text(encoding="utf-8"):
+        text = control.read_text(encoding="utf-8") if control.is_file() else ""
+        if KE_OBJECT not in text:
             return None
-        return cls(case)
+        return cls(case, floor=FLOOR_OBJECT in text)
 
     def _read(self) -> None:
         for t, ke in self.tail.rows():
