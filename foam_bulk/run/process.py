@@ -11,6 +11,7 @@ handlers of ``foam-bulk run``) stops it the same way and is raised again once it
 
 from __future__ import annotations
 
+import codecs
 import os
 import queue
 import signal
@@ -43,6 +44,11 @@ STOP_SIGNAL = signal.SIGUSR2
 SELF_STOP_WAIT = 10.0
 #: how often ``poll`` is called when the log is quiet [s]
 POLL_EVERY = 0.5
+#: how long the output's reader waits after each read [s]: the solver's lines gather in the
+#: pipe and are taken in batches. A discharge writes about two thousand lines a second; a
+#: thread wake-up for each took 1.6 s of CPU time to watch 11.6 s of the solver's, batched
+#: 0.8 s (measured); a stalled solver is still stopped within a few iterations
+READ_PAUSE = 0.01
 
 
 class StageFailure(RunError):
@@ -144,7 +150,7 @@ class _Watch:
     ) -> None:
         self.proc, self.log, self.state = proc, log, state
         self.on_line, self.poll = on_line, poll
-        self.lines: queue.Queue[str | None] = queue.Queue()
+        self.lines: queue.Queue[list[str] | None] = queue.Queue()
         assert proc.stdout is not None
         self.reader = threading.Thread(target=_reader, args=(proc.stdout, self.lines), daemon=True)
         self.reader.start()
@@ -177,19 +183,24 @@ class _Watch:
     def _loop(self) -> None:
         while True:
             try:
-                line = self.lines.get(timeout=POLL_EVERY)
+                batch = self.lines.get(timeout=POLL_EVERY)
             except queue.Empty:
-                line = ""
-            if line is None:
+                batch = []
+            if batch is None:
                 return
-            completed = self._take(line) if line else False
-            now = time.monotonic()
-            # judge once per iteration (and on NaN at once), and every half second
-            due = completed or self.state.nan_field is not None or now - self.polled >= POLL_EVERY
-            if self.stop is None and self.poll is not None and due:
-                self.polled = now
-                self._poll(now)
-            self._escalate(now)
+            for line in batch:
+                self._judge(self._take(line))
+            if not batch:
+                self._judge(False)
+
+    def _judge(self, completed: bool) -> None:
+        """Poll once per iteration (and on NaN at once), and every half second."""
+        now = time.monotonic()
+        due = completed or self.state.nan_field is not None or now - self.polled >= POLL_EVERY
+        if self.stop is None and self.poll is not None and due:
+            self.polled = now
+            self._poll(now)
+        self._escalate(now)
 
     def _take(self, line: str) -> bool:
         self.log.write(line)
@@ -234,13 +245,14 @@ class _Watch:
         deadline = time.monotonic() + grace
         while time.monotonic() < deadline:
             try:
-                line = self.lines.get(timeout=POLL_EVERY)
+                batch = self.lines.get(timeout=POLL_EVERY)
             except queue.Empty:
                 continue
-            if line is None:
+            if batch is None:
                 break
-            self.log.write(line)
-            self.state.feed(line)
+            for line in batch:
+                self.log.write(line)
+                self.state.feed(line)
         if self.proc.poll() is None:
             _terminate(self.proc)
 
@@ -278,9 +290,19 @@ def _judge_end(name: str, state: LogState, rc: int, watch: _Watch) -> None:
         raise StageFailure(f"{name}: {how}, see log.{name}", state.meaningful_lines(), name)
 
 
-def _reader(stream: TextIO, out: queue.Queue[str | None]) -> None:
-    for line in stream:
-        out.put(line)
+def _reader(stream: TextIO, out: queue.Queue[list[str] | None]) -> None:
+    """The stream's lines, in the batches that arrived together, then None."""
+    fd = stream.fileno()
+    decoder = codecs.getincrementaldecoder("utf-8")(errors="replace")
+    rest = ""
+    while chunk := os.read(fd, 1 << 16):
+        *lines, rest = (rest + decoder.decode(chunk)).split("\n")
+        if lines:
+            out.put([f"{line}\n" for line in lines])
+        time.sleep(READ_PAUSE)
+    rest += decoder.decode(b"", final=True)
+    if rest:
+        out.put([rest])
     out.put(None)
 
 
