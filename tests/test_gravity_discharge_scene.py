@@ -91,6 +91,12 @@ def test_the_outlet_is_resolved_and_free(sand: Path) -> None:
     assert control["maxCo"] == pytest.approx(0.2) and control["maxAlphaCo"] == pytest.approx(0.2)
     assert control["functions", "outletPowder", "fields"] == ["alphaPhi0.powder"]
     assert control["functions", "siloPowder", "operation"] == "volIntegrate"
+    # a flat bottom's step is the viscous one (Courant about 0.03): one explicit MULES pass
+    solution = FoamFile(case / "system/fvSolution")
+    assert solution["solvers", '"alpha.powder.*"', "MULESCorr"] is False
+    assert solution["solvers", '"alpha.powder.*"', "nAlphaCorr"] == 1
+    assert solution["solvers", "p_rgh", "relTol"] == pytest.approx(0.05)
+    assert list(solution["cache"]) == ["grad(U)"]  # the strain rate's, computed once a step
     # a finer level doubles the outlet's cells; a given cells_radial is the scene's
     medium = json.loads((_make(sand, "medium", "--mesh", "medium") / "scene.json").read_text())
     assert medium["geometry"]["outlet_cells"] == 16
@@ -106,6 +112,14 @@ def test_the_outlet_is_resolved_and_free(sand: Path) -> None:
     assert "non-orthogonal" in solver["non_orthogonal_correctors"]["source"]
     assert FoamFile(hopper / "system/fvSolution")["PIMPLE", "nNonOrthogonalCorrectors"] == 2
     assert FoamFile(case / "system/fvSolution")["PIMPLE", "nNonOrthogonalCorrectors"] == 0
+    # a flat bottom's cells are orthogonal: no correction; a hopper keeps its correction
+    # and the semi-implicit MULES
+    for name, scheme, explicit in ((case, "uncorrected", True), (hopper, "corrected", False)):
+        schemes = FoamFile(name / "system/fvSchemes")
+        assert schemes["snGradSchemes", "default"] == scheme
+        assert schemes["laplacianSchemes", "default"] == ("Gauss", "linear", scheme)
+        alpha = FoamFile(name / "system/fvSolution")["solvers", '"alpha.powder.*"']
+        assert alpha["MULESCorr"] is not explicit
     own = _make(sand, "hopper-own", "--set", "silo.hopper_half_angle_deg=30",
                 "--set", "solver.non_orthogonal_correctors=1")
     assert FoamFile(own / "system/fvSolution")["PIMPLE", "nNonOrthogonalCorrectors"] == 1

@@ -83,6 +83,9 @@ def test_the_case_is_powder_and_air(sand: Path) -> None:
     pimple = FoamFile(case / "system/fvSolution")["PIMPLE"]
     assert pimple["nOuterCorrectors"] == 100
     assert pimple["residualControl"]["p_rgh"]["tolerance"] == 1e-5
+    # a feeder's step is the Courant one: the semi-implicit MULES with two correctors
+    alpha = FoamFile(case / "system/fvSolution")["solvers", '"alpha.powder.*"']
+    assert alpha["MULESCorr"] is True and alpha["nAlphaCorr"] == 2
     values = record["values"]
     assert values["air"]["density"] == {"value": 1.2, "unit": "kg/m3", "source": "default"}
     assert values["air"]["viscosity"]["source"] == "command line --set"

@@ -37,9 +37,10 @@ from foam_bulk.case.settings import Scene
 from foam_bulk.model.janssen import GRAVITY
 from foam_bulk.openfoam import TWO_PHASE_SOLVER
 
-__all__ = ["DISCHARGE_DEFAULTS", "HOPPER_NON_ORTHOGONAL", "MAX_COURANT", "OUTLET_ASPECT",
-           "VISCOUS_STEP", "discharge_fields", "discharge_numerics", "discharge_time_step",
-           "hopper_correctors", "is_gravity_discharge", "outlet_aspect", "outlet_resolution"]
+__all__ = ["DISCHARGE_DEFAULTS", "DISCHARGE_SOLUTION", "HOPPER_NON_ORTHOGONAL", "MAX_COURANT",
+           "ORTHOGONAL_SCHEMES", "OUTLET_ASPECT", "VISCOUS_STEP", "discharge_fields",
+           "discharge_numerics", "discharge_time_step", "hopper_correctors",
+           "is_gravity_discharge", "outlet_aspect", "outlet_resolution"]
 
 #: the verified discharge's numerics, where the scene leaves them (key -> value)
 DISCHARGE_DEFAULTS: dict[str, Any] = {
@@ -67,6 +68,26 @@ VISCOUS_STEP = 8.0
 #: hopper (bottom cells about 4 times as tall as wide), 1.64 with square ones, 1.66 with
 #: square ones on twice as many cells (docs/numerics/2026-12-18-hopper-outlet-cells.md)
 OUTLET_ASPECT = 1.0
+#: fvSolution of a gravity discharge through a flat bottom: its step is the viscous one,
+#: Courant about 0.03, where one explicit MULES pass bounds alpha and the first pressure
+#: correctors need no 1e-3 (the viscosity takes p_rgh's final solution). 21 % less CPU;
+#: the coarse 25 d rate the same to 7 digits. A hopper keeps the semi-implicit MULES: the
+#: explicit one moves the 20 deg hopper's 25 d rate by 5 % (measured,
+#: docs/numerics/2026-12-18-discharge-cost.md)
+DISCHARGE_SOLUTION: dict[tuple[str, ...], Any] = {
+    ("solvers", '"alpha.powder.*"', "MULESCorr"): False,
+    ("solvers", '"alpha.powder.*"', "nAlphaCorr"): 1,
+    ("solvers", '"alpha.powder.*"', "nLimiterIter"): 3,
+    ("solvers", "p_rgh", "relTol"): 0.05,
+}
+#: fvSchemes of a gravity discharge through a flat bottom: its cells are rectangles in the
+#: section (checkMesh: non-orthogonality 0), where "corrected" computes a full gradient
+#: for a correction of zero in every snGrad and laplacian. 18 % of the coarse 25 d case's
+#: CPU; its rate the same to every printed digit (docs/numerics/2026-12-18-discharge-cost.md)
+ORTHOGONAL_SCHEMES: dict[tuple[str, ...], Any] = {
+    ("laplacianSchemes", "default"): ("Gauss", "linear", "uncorrected"),
+    ("snGradSchemes", "default"): "uncorrected",
+}
 _NON_ORTHOGONAL = "solver.non_orthogonal_correctors"
 _WHY_HOPPER = ("gravity discharge through a hopper: its cells are up to 45 deg "
                "non-orthogonal, uncorrected the pressure breaks down over the outlet")
@@ -171,11 +192,13 @@ def discharge_time_step(d: Draft, silo: SiloGeometry, mesh: MeshCounts) -> None:
 
 
 def discharge_fields(scene: Scene) -> dict[str, dict[Any, Any]]:
-    """The free outlet's entries of 0/p_rgh, 0/U and 0/alpha.powder, and controlDict's
-    Courant numbers ({} for any other scene)."""
+    """The free outlet's entries of 0/p_rgh, 0/U and 0/alpha.powder, controlDict's
+    Courant numbers and, through a flat bottom, fvSolution's DISCHARGE_SOLUTION and
+    fvSchemes' ORTHOGONAL_SCHEMES ({} for any other scene)."""
     if scene.solver.name != TWO_PHASE_SOLVER or scene.outlet.type != "free":
         return {}
     zero = [0.0, 0.0, 0.0]
+    flat = scene.silo.flat_bottom
     return {
         "0/p_rgh": {("boundaryField", "outlet"): {
             "type": "prghTotalPressure", "p0": 0.0, "value": 0.0}},
@@ -184,4 +207,6 @@ def discharge_fields(scene: Scene) -> dict[str, dict[Any, Any]]:
         "0/alpha.powder": {("boundaryField", "outlet"): {
             "type": "inletOutlet", "inletValue": 0.0, "value": 0.0}},
         "system/controlDict": {"maxCo": MAX_COURANT, "maxAlphaCo": MAX_COURANT},
+        "system/fvSolution": DISCHARGE_SOLUTION if flat else {},
+        "system/fvSchemes": ORTHOGONAL_SCHEMES if flat else {},
     }

@@ -106,7 +106,7 @@ def phase_transport(scene: Scene, coeffs: dict[tuple[str, ...], Any]
 
 def two_phase_fields(scene: Scene) -> dict[str, dict[Any, Any]]:
     """The entries of constant/hRef (the silo's top) and, for a free outlet, of its
-    fields and controlDict (:func:`foam_bulk.case.discharge.discharge_fields`)."""
+    fields, controlDict and fvSolution (:func:`foam_bulk.case.discharge.discharge_fields`)."""
     return {**discharge_fields(scene), "constant/hRef": {"value": scene.silo.height}}
 
 
@@ -130,8 +130,9 @@ def write_two_phase(scene: Scene, case: Path, say: Progress) -> list[str]:
     extra = two_phase_fields(scene)
     control.update(extra.get("system/controlDict", {}))
     fill(f"system/controlDict{suffix}", "system/controlDict", control)
-    fill(f"system/fvSchemes{suffix}", "system/fvSchemes", {})
-    fill(f"system/fvSolution{suffix}", "system/fvSolution", _solution(scene))
+    fill(f"system/fvSchemes{suffix}", "system/fvSchemes", extra.get("system/fvSchemes", {}))
+    fill(f"system/fvSolution{suffix}", "system/fvSolution",
+         {**_solution(scene), **extra.get("system/fvSolution", {})})
     n = scene.solver.processors
     fill("system/decomposeParDict", "system/decomposeParDict",
          {"numberOfSubdomains": n, ("coeffs", "n"): [1, 1, n]})

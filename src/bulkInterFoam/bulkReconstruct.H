@@ -29,7 +29,10 @@ Description
     docs/numerics/2026-12-18-interfoam-hopper.md.
 
     Used by bulkInterFoam for the two calls interFoam makes: the momentum
-    predictor's source (UEqn.H) and the velocity correction (pEqn.H).
+    predictor's source (UEqn.H) and the velocity correction (pEqn.H). The
+    inverse of the face sum depends on the mesh alone: it is computed once
+    and kept in the mesh's registry (again in each call on a changing mesh),
+    where the four calls of a PISO step computed it four times.
 
 SourceFiles
     bulkReconstruct.H
@@ -41,11 +44,52 @@ SourceFiles
 
 #include "fvCFD.H"
 #include "extrapolatedCalculatedFvPatchFields.H"
+#include "tensorIOField.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
 namespace Foam
 {
+
+//- The cells' inverse of sum_f SfHat Sf, the mesh's: kept in its registry
+inline const tensorField& bulkReconstructInverse(const fvMesh& mesh)
+{
+    const word name("bulkReconstructInverse");
+    tensorIOField* ptr = mesh.getObjectPtr<tensorIOField>(name);
+
+    if (!ptr || mesh.changing())
+    {
+        const surfaceVectorField SfHat(mesh.Sf()/mesh.magSf());
+        tensorField inverse
+        (
+            inv(fvc::surfaceSum(SfHat*mesh.Sf())().primitiveField())
+        );
+
+        if (ptr)
+        {
+            ptr->transfer(inverse);
+        }
+        else
+        {
+            ptr = new tensorIOField
+            (
+                IOobject
+                (
+                    name,
+                    mesh.time().constant(),
+                    mesh,
+                    IOobject::NO_READ,
+                    IOobject::NO_WRITE
+                ),
+                inverse
+            );
+            ptr->store();
+        }
+    }
+
+    return *ptr;
+}
+
 
 //- The cell vector of the face field tssf, in tssf's dimensions over an
 //  area (a face flux [m3/s] gives a cell velocity [m/s])
@@ -79,7 +123,7 @@ inline tmp<volVectorField> bulkReconstruct
 
     // The cells' values only: the result's boundary is extrapolated below
     tU.ref().primitiveFieldRef() =
-        inv(fvc::surfaceSum(SfHat*mesh.Sf())().primitiveField())
+        bulkReconstructInverse(mesh)
       & fvc::surfaceSum(SfHat*ssf)().primitiveField();
 
     tU.ref().correctBoundaryConditions();
