@@ -118,13 +118,13 @@ bench-hopper: setup plugin
 
 ## bench-collapse: granular column collapses (a = 0.5 to 8, mu(I) and drucker-prager, 8 cells
 ## per r0) made, run to rest and reported against Lube et al. 2004's runout (minutes)
-bench-collapse: setup plugin
+bench-collapse: setup plugin solver
 	$(PY) bench/bench_collapse.py
 
 ## bench-discharge: a silo's gravity discharge as scenes against Beverloo: six outlets, the
-## hourglass, hoppers, the cohesive pair (about 45 min, one core); bench/bench_discharge.py
+## hourglass, hoppers, the cohesive pair (about 30 min, one core); bench/bench_discharge.py
 ## has the verification case's nuMax and receiver series (about 30 min)
-bench-discharge: setup plugin
+bench-discharge: setup plugin solver
 	$(PY) bench/bench_gravity.py
 
 ## bench: all benchmarks

@@ -70,7 +70,7 @@ VISCOUS_STEP = 8.0
 OUTLET_ASPECT = 1.0
 #: fvSolution of a gravity discharge through a flat bottom: its step is the viscous one,
 #: Courant about 0.03, where one explicit MULES pass bounds alpha and the first pressure
-#: correctors need no 1e-3 (the viscosity takes p_rgh's final solution). 21 % less CPU;
+#: correctors need no 1e-3 (the viscosity takes p_rgh's final solution): a fifth less CPU,
 #: the coarse 25 d rate the same to 7 digits. A hopper keeps the semi-implicit MULES: the
 #: explicit one moves the 20 deg hopper's 25 d rate by 5 % (measured,
 #: docs/numerics/2026-12-18-discharge-cost.md)
@@ -82,8 +82,9 @@ DISCHARGE_SOLUTION: dict[tuple[str, ...], Any] = {
 }
 #: fvSchemes of a gravity discharge through a flat bottom: its cells are rectangles in the
 #: section (checkMesh: non-orthogonality 0), where "corrected" computes a full gradient
-#: for a correction of zero in every snGrad and laplacian. 18 % of the coarse 25 d case's
-#: CPU; its rate the same to every printed digit (docs/numerics/2026-12-18-discharge-cost.md)
+#: for a correction of zero in every snGrad and laplacian: a fifth of the coarse 25 d
+#: case's CPU, its rate the same to every printed digit
+#: (docs/numerics/2026-12-18-discharge-cost.md)
 ORTHOGONAL_SCHEMES: dict[tuple[str, ...], Any] = {
     ("laplacianSchemes", "default"): ("Gauss", "linear", "uncorrected"),
     ("snGradSchemes", "default"): "uncorrected",

@@ -106,7 +106,8 @@ def phase_transport(scene: Scene, coeffs: dict[tuple[str, ...], Any]
 
 def two_phase_fields(scene: Scene) -> dict[str, dict[Any, Any]]:
     """The entries of constant/hRef (the silo's top) and, for a free outlet, of its
-    fields, controlDict and fvSolution (:func:`foam_bulk.case.discharge.discharge_fields`)."""
+    fields, controlDict, fvSolution and fvSchemes
+    (:func:`foam_bulk.case.discharge.discharge_fields`)."""
     return {**discharge_fields(scene), "constant/hRef": {"value": scene.silo.height}}
 
 
