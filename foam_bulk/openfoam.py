@@ -12,6 +12,8 @@ import os
 import shutil
 from pathlib import Path
 
+from foamlib import FoamFile
+
 from foam_bulk.errors import ToolchainError
 
 __all__ = [
@@ -39,6 +41,7 @@ __all__ = [
     "run_env",
     "solver_bin_dir",
     "solver_binary",
+    "stop_at_write_now",
 ]
 
 #: WM_PROJECT_DIR for Debian's OpenFOAM binaries.
@@ -174,3 +177,15 @@ def require_binary(name: str) -> str:
         hint = "run 'make setup' to install it"
         raise ToolchainError(f"{msg}\n{hint}")
     return path
+
+
+def stop_at_write_now(case: Path) -> None:
+    """Set the case's controlDict to ``stopAt writeNow``, replacing the file whole: a solver
+    that re-reads it at run time (runTimeModifiable) never sees it half written (it stops
+    with "problem while reading header for object controlDict", measured)."""
+    control = case / "system" / "controlDict"
+    staged = control.with_name(".controlDict.stop")
+    shutil.copyfile(control, staged)
+    with FoamFile(staged) as f:
+        f["stopAt"] = "writeNow"
+    os.replace(staged, control)

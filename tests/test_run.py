@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -29,7 +31,14 @@ from scenes import PAPER
 from foam_bulk.cli import main
 from foam_bulk.cli.run import format_progress
 from foam_bulk.errors import RunError
-from foam_bulk.openfoam import MALLOC_ENV, TWO_PHASE_JUDGED_FIELDS, plugin_library, run_env
+from foam_bulk.openfoam import (
+    MALLOC_ENV,
+    TWO_PHASE_JUDGED_FIELDS,
+    plugin_library,
+    project_root,
+    run_env,
+    stop_at_write_now,
+)
 from foam_bulk.run.runner import LogState, Progress, StageFailure, run_case, run_stage
 
 # ----------------------------------------------------------------- log judging (no OpenFOAM)
@@ -372,3 +381,34 @@ def test_solvers_keep_their_freed_memory(monkeypatch: pytest.MonkeyPatch) -> Non
     assert int(env["MALLOC_MMAP_THRESHOLD_"]) >= 2**20  # above a field of 10^4 tensors
     monkeypatch.setenv("MALLOC_TOP_PAD_", "0")
     assert run_env()["MALLOC_TOP_PAD_"] == "0"
+
+
+def test_a_stop_at_write_now_is_never_seen_half_written(tmp_path: Path) -> None:
+    """controlDict's stopAt is set by replacing the file whole: a solver re-reading it at
+    run time (as a thread here, as fast as it can) always finds a complete dictionary."""
+    system = tmp_path / "system"
+    system.mkdir()
+    template = project_root() / "cases" / "verification" / "column-collapse" / "system"
+    shutil.copyfile(template / "controlDict", system / "controlDict")
+    whole = (system / "controlDict").read_text()
+    seen: list[str] = []
+    done = threading.Event()
+
+    def read() -> None:
+        while not done.is_set():
+            text = (system / "controlDict").read_text()
+            if "endTime" not in text or not text.rstrip().endswith("//"):
+                seen.append(text)
+
+    reader = threading.Thread(target=read)
+    reader.start()
+    try:
+        for _ in range(200):
+            stop_at_write_now(tmp_path)
+    finally:
+        done.set()
+        reader.join()
+    assert seen == []
+    assert FoamFile(system / "controlDict")["stopAt"] == "writeNow"
+    assert len((system / "controlDict").read_text()) >= len(whole) - 10
+    assert sorted(p.name for p in system.iterdir()) == ["controlDict"]  # nothing staged left

@@ -38,7 +38,7 @@ import numpy as np
 from foamlib import FoamFieldFile, FoamFile
 
 from foam_bulk.model.lube import lube_runout
-from foam_bulk.openfoam import TWO_PHASE_SOLVER, run_env, solver_binary
+from foam_bulk.openfoam import TWO_PHASE_SOLVER, run_env, solver_binary, stop_at_write_now
 
 TEMPLATE = Path(__file__).resolve().parent
 WEDGE_HALF_ANGLE = math.radians(2.5)
@@ -172,8 +172,6 @@ class RunResult:
     steps: int
 
 
-def _stop_now(case: Path) -> None:
-    _set(case / "system" / "controlDict", ("stopAt",), "writeNow")
 
 
 def run(case: Path, ke_ratio: float = 1e-3, poll: float = 0.5) -> RunResult:
@@ -192,7 +190,7 @@ def run(case: Path, ke_ratio: float = 1e-3, poll: float = 0.5) -> RunResult:
         if stopped:
             # written again until seen (file times may have a resolution of 1 s)
             if time.monotonic() - stopped > 2.0:
-                _stop_now(case)
+                stop_at_write_now(case)
                 stopped = time.monotonic()
             continue
         ke = kinetic_energy(case)
@@ -200,7 +198,7 @@ def run(case: Path, ke_ratio: float = 1e-3, poll: float = 0.5) -> RunResult:
             continue
         peak = int(np.argmax(ke[:, 1]))
         if peak < len(ke) - 1 and ke[-1, 1] < ke_ratio * ke[peak, 1]:
-            _stop_now(case)
+            stop_at_write_now(case)
             stopped = time.monotonic()
     wall = time.monotonic() - start
     used = resource.getrusage(resource.RUSAGE_CHILDREN)

@@ -50,7 +50,13 @@ from foamlib import FoamFile
 
 from foam_bulk.model.janssen import GRAVITY
 from foam_bulk.model.material import tan_phi_beta_of_phi_i
-from foam_bulk.openfoam import TWO_PHASE_SOLVER, function_object_rows, run_env, solver_binary
+from foam_bulk.openfoam import (
+    TWO_PHASE_SOLVER,
+    function_object_rows,
+    run_env,
+    solver_binary,
+    stop_at_write_now,
+)
 from foam_bulk.post import discharge_rates as rates
 
 TEMPLATE = Path(__file__).resolve().parent
@@ -287,7 +293,7 @@ def run(case: Path, poll: float = 0.5) -> RunResult:
         time.sleep(poll)
         if (stopped and time.monotonic() - stopped > 2.0) or (not stopped and is_empty(case)):
             # written again until seen (file times may have a resolution of 1 s)
-            _set(case / "system" / "controlDict", ("stopAt",), "writeNow")
+            stop_at_write_now(case)
             stopped = time.monotonic()
     wall = time.monotonic() - start
     used = resource.getrusage(resource.RUSAGE_CHILDREN)
