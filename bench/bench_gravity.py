@@ -15,8 +15,9 @@ Runs (one at a time, one core):
   Beverloo, Leniger and van de Velde, Chem. Eng. Sci. 15, 1961), the fitted exponent of W
   against D_o - k d and a free fit of C and k (foam_bulk.post.discharge_rates);
 - the hourglass: D25 and D45 filled to 1 and to 2 D_s;
-- hoppers of 20 and 45 deg half-angle (H20-, H45-): D25 and D45, and the hourglass pairs
-  at D25 (the report's flow pattern at the end; Beverloo's is a flat bottom's rate); the
+- hoppers of 20 and 45 deg half-angle (H20-, H45-): D25, D35 and D45 (their exponent and
+  free fit as the flat bottom's), and the hourglass pairs at D25 (the report's flow pattern
+  at the end; Beverloo's is a flat bottom's rate); the
   20 deg hopper alone is 1.03 D_s high, so its silos are filled to 2.5 D_s, the pair to
   2.5 and 3.5 (with less than about 1.5 D_s of shaft above the hopper its rate still
   grows as the fill falls: docs/numerics/2026-12-18-hopper-outlet-cells.md);
@@ -31,7 +32,7 @@ its solvers' CPU time per simulated second (the target: under 2 minutes for the 
 flat case; CPU time, as other jobs may share the cores), the steady part, W, Beverloo's
 W, their ratio and the discharged fraction.
 
-Run: ``make bench-discharge`` (about 45 minutes on one core), or
+Run: ``make bench-discharge`` (about 30 minutes on one core), or
 ``python bench/bench_gravity.py [--only D25 ...] [--keep DIR] [--json FILE]``.
 """
 
@@ -89,8 +90,8 @@ RUNS: dict[str, tuple[float, float, float, float]] = {
     "D35": (35, 1.5, 1.0, 90), "D45": (45, 1.5, 1.0, 90), "D50": (50, 1.5, 1.0, 90),
     "D25-fill1": (25, 1.0, 1.0, 90), "D25-fill2": (25, 2.0, 1.0, 90),
     "D45-fill1": (45, 1.0, 1.0, 90), "D45-fill2": (45, 2.0, 1.0, 90),
-    "H20-D25": (25, 2.5, 1.0, 20), "H20-D45": (45, 2.5, 1.0, 20),
-    "H45-D25": (25, 1.5, 1.0, 45), "H45-D45": (45, 1.5, 1.0, 45),
+    "H20-D25": (25, 2.5, 1.0, 20), "H20-D35": (35, 2.5, 1.0, 20), "H20-D45": (45, 2.5, 1.0, 20),
+    "H45-D25": (25, 1.5, 1.0, 45), "H45-D35": (35, 1.5, 1.0, 45), "H45-D45": (45, 1.5, 1.0, 45),
     "H20-D25-fill2.5": (25, 2.5, 1.0, 20), "H20-D25-fill3.5": (25, 3.5, 1.0, 20),
     "H45-D25-fill1": (25, 1.0, 1.0, 45), "H45-D25-fill2": (25, 2.0, 1.0, 45),
 }
@@ -183,23 +184,29 @@ def _row(r: dict[str, Any]) -> str:
             f" {part:>11} {w:>8} {bev:>8} {ratio:>6} {r['discharged']:>6.3f}")
 
 
+def _fit_line(label: str, subset: list[dict[str, Any]]) -> str:
+    """The exponent of W against D_o - 1.5 d and the free fit of C and k, over ``subset``."""
+    d_o = np.array([r["d_o"] for r in subset])
+    w = np.array([r["w"] for r in subset])
+    c, k = fitted_c_k(d_o, w, D, float(np.mean([r["rho_b"] for r in subset])))
+    names = ", ".join(f"{r['outlet_over_d']:g}" for r in subset)
+    return (f"{label}, steady outlets {names} d: exponent of W against (D_o - 1.5 d) "
+            f"{fitted_exponent(d_o, w, D):.3f} (Beverloo 2.5); with 5/2: C = {c:.3f}, "
+            f"k = {k:.2f} (Beverloo 0.58, 1.5)")
+
+
 def summary(rows: list[dict[str, Any]]) -> list[str]:
     """The fits over the three outlets and the hourglass pairs."""
     ok = {r["name"]: r for r in rows if "failed" not in r and r["steady"]}
-    lines = []
     outlets = [ok[n] for n in ("D15", "D20", "D25", "D35", "D45", "D50") if n in ok]
-    if len(outlets) < 2:
-        lines.append("fewer than two steady outlets: no fit")
-    for subset in (outlets, outlets[-3:]) if len(outlets) > 3 else (outlets,):
-        if len(subset) < 2:
-            continue
-        d_o = np.array([r["d_o"] for r in subset])
-        w = np.array([r["w"] for r in subset])
-        c, k = fitted_c_k(d_o, w, D, float(np.mean([r["rho_b"] for r in subset])))
-        names = ", ".join(f"{r['outlet_over_d']:g}" for r in subset)
-        lines.append(f"steady outlets {names} d: exponent of W against (D_o - 1.5 d) "
-                     f"{fitted_exponent(d_o, w, D):.3f} (Beverloo 2.5); with 5/2: C = {c:.3f}, "
-                     f"k = {k:.2f} (Beverloo 0.58, 1.5)")
+    lines = [] if len(outlets) >= 2 else ["fewer than two steady outlets: no fit"]
+    subsets = [("flat", outlets)] + ([("flat", outlets[-3:])] if len(outlets) > 3 else [])
+    for hopper in ("H20", "H45"):
+        subsets.append((hopper, [ok[n] for n in (f"{hopper}-D{o}" for o in (25, 35, 45))
+                                 if n in ok]))
+    for label, subset in subsets:
+        if len(subset) >= 2:
+            lines.append(_fit_line(label, subset))
     for base, (low, high) in HOURGLASS.items():
         a, b = ok.get(low), ok.get(high)
         if a and b:
