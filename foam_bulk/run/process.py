@@ -45,9 +45,9 @@ SELF_STOP_WAIT = 10.0
 #: how often ``poll`` is called when the log is quiet [s]
 POLL_EVERY = 0.5
 #: how long the output's reader waits after each read [s]: the solver's lines gather in the
-#: pipe and are taken in batches. A discharge writes about two thousand lines a second; a
-#: thread wake-up for each took 1.6 s of CPU time to watch 11.6 s of the solver's, batched
-#: 0.8 s (measured); a stalled solver is still stopped within a few iterations
+#: pipe and are taken in batches. A discharge writes about two thousand lines a second;
+#: batched, watching 11.6 s of its solver's CPU time takes 0.8 s, a thread wake-up per line
+#: 1.6 s (measured), and a stalled solver is still stopped within a few iterations
 READ_PAUSE = 0.01
 
 

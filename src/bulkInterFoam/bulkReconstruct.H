@@ -29,10 +29,10 @@ Description
     docs/numerics/2026-12-18-interfoam-hopper.md.
 
     Used by bulkInterFoam for the two calls interFoam makes: the momentum
-    predictor's source (UEqn.H) and the velocity correction (pEqn.H). The
-    inverse of the face sum depends on the mesh alone: it is computed once
-    and kept in the mesh's registry (again in each call on a changing mesh),
-    where the four calls of a PISO step computed it four times.
+    predictor's source (UEqn.H) and the velocity correction (pEqn.H), four
+    times in a PISO step. The inverse of the face sum depends on the mesh
+    alone: it is computed once and kept in the mesh's registry (again in each
+    call on a changing mesh).
 
 SourceFiles
     bulkReconstruct.H
