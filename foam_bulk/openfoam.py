@@ -14,6 +14,7 @@ from pathlib import Path
 
 from foamlib import FoamFile
 
+from foam_bulk._util import replace_atomically
 from foam_bulk.errors import ToolchainError
 
 __all__ = [
@@ -184,8 +185,10 @@ def stop_at_write_now(case: Path) -> None:
     that re-reads it at run time (runTimeModifiable) never sees it half written (it stops
     with "problem while reading header for object controlDict", measured)."""
     control = case / "system" / "controlDict"
-    staged = control.with_name(".controlDict.stop")
-    shutil.copyfile(control, staged)
-    with FoamFile(staged) as f:
-        f["stopAt"] = "writeNow"
-    os.replace(staged, control)
+
+    def write(staged: str) -> None:
+        shutil.copyfile(control, staged)
+        with FoamFile(staged) as f:
+            f["stopAt"] = "writeNow"
+
+    replace_atomically(control, write)
