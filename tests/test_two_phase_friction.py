@@ -127,3 +127,58 @@ def test_the_wall_loads_are_the_single_phase_ones(sand: Path) -> None:
         loads[solver] = (rep["max_wall_normal_stress_Pa"], rep["max_wall_shear_stress_Pa"])
     for two, one in zip(loads["interFoam"], loads["pimpleFoam"], strict=True):
         assert two == pytest.approx(one, rel=0.05)
+
+
+HOPPER_DISCHARGE = """
+[material]
+file = "material.json"
+particle_size = 0.001
+
+[silo]
+diameter = 0.1
+height = 0.35
+hopper_half_angle_deg = 20
+outlet_diameter = 0.025
+
+[wall]
+type = "friction"
+friction_angle_deg = 20
+
+[outlet]
+type = "free"
+
+[model]
+rheology = "muI"
+
+[solver]
+name = "interFoam"
+end_time = 0.1
+"""
+
+
+@pytest.mark.openfoam
+def test_a_friction_wall_survives_the_powder_unloading_at_the_outlet(sand: Path) -> None:
+    """A 20 deg hopper of 0.1 m with a 25 d free outlet, filled to 3.5 D_s (408 cells,
+    about 10 s): where the powder unloads at the outlet's rim a wall face's viscosity falls
+    by orders in one step. The under-relaxed traction over the new viscosity once put that
+    face at 4e9 m/s and the run ended at 0.076 s in a floating-point exception; the wall's
+    bounded traction keeps every face's tangential speed at most its cell's, and the
+    discharge runs on to its end time."""
+    (sand / "hopper.toml").write_text(HOPPER_DISCHARGE)
+    case = sand / "hopper"
+    assert main(["make-case", str(sand / "hopper.toml"), "-o", str(case), "-q"]) == 0
+    assert main(["run", str(case), "-q"]) == 0
+    run = json.loads((case / "run.json").read_text())
+    assert run["status"] == "discharged" and math.isclose(run["last_time"], 0.1, rel_tol=1e-6)
+    u = FoamFieldFile(case / f"{run['last_time']:g}" / "U")
+    face = np.linalg.norm(np.asarray(u["boundaryField", "wall", "value"], dtype=float), axis=1)
+    cells = np.linalg.norm(np.asarray(u.internal_field, dtype=float), axis=1)
+    assert face.max() <= cells.max()
+    assert main(["report", str(case), "-q", "--no-render"]) == 0
+    rep = json.loads((case / "report/report.json").read_text())
+    assert rep["mass_discharged_fraction"] > 0.005  # 0.8 % measured
+    # a 20 deg cone is steeper than a flat bottom's stagnant zone: Rose and Tanaka's factor
+    bev = rep["beverloo"]
+    assert bev["hopper_factor"] == pytest.approx(math.tan(math.radians(20.0)) ** -0.35)
+    assert bev["hopper_mass_flow_rate_kg_s"] == pytest.approx(
+        bev["hopper_factor"] * rep["beverloo_mass_flow_rate_kg_s"], rel=1e-12)

@@ -365,6 +365,33 @@ void Foam::bulkFrictionWallFvPatchVectorField::rmap
 }
 
 
+void Foam::bulkFrictionWallFvPatchVectorField::boundTraction
+(
+    const scalarField& k,
+    const vectorField& Uct
+)
+{
+    // The face's tangential velocity u_f = u_c + t/k (k = nu_w deltaCoeffs) of
+    // the relaxed traction t must lie between rest and the cell's velocity: a
+    // friction wall only brakes. The relaxed traction was computed with the
+    // last nu_w; where nu_w has since fallen by orders (the powder unloaded at
+    // the wall, its yield stress near zero) the old traction over the new nu_w
+    // would throw the face velocity, and the run, to infinity. Such a face
+    // gets the traction of its bounded velocity (no slip at worst).
+    forAll(traction_, facei)
+    {
+        const vector& uc = Uct[facei];
+        const scalar u2 = magSqr(uc);
+        const vector uf(uc + traction_[facei]/k[facei]);
+        const scalar f = u2 > VSMALL ? (uf & uc)/u2 : 0;
+        if (f < 0 || f > 1 || magSqr(uf - f*uc) > u2)
+        {
+            traction_[facei] = k[facei]*(min(max(f, scalar(0)), scalar(1)) - 1)*uc;
+        }
+    }
+}
+
+
 void Foam::bulkFrictionWallFvPatchVectorField::updateCoeffs()
 {
     if (updated())
@@ -445,6 +472,7 @@ void Foam::bulkFrictionWallFvPatchVectorField::updateCoeffs()
     // Traction on the material, nu_w dU_t/dn (kinematic, under-relaxed)
     const vectorField tractionNew(nuW*deltaCoeffs*(Uw - Uct));
     traction_ = relax_*tractionNew + (1 - relax_)*traction_;
+    boundTraction(nuW*deltaCoeffs, Uct);
 
     refValue() = Zero;
     refGrad() = traction_/nuW;

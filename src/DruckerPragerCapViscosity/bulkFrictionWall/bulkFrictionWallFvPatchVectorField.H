@@ -36,7 +36,10 @@ Description
     laminar viscosity on the wall faces (field nuName). The face's sliding
     velocity is solved together with the traction across the half cell to
     the wall (the law is linear in each regime), so the condition is
-    consistent for any nu_w. It removes the one-cell wall shear band of a
+    consistent for any nu_w. Under-relaxed (relax < 1), the traction is
+    bounded so that the face's velocity stays between rest and the cell's:
+    a face whose nu_w falls by orders in a step would otherwise take the
+    old traction over the new nu_w as its velocity gradient. It removes the one-cell wall shear band of a
     no-slip wall (the wall stress does not depend on the cell size) and
     lets the wall be smoother than the powder, as EN 1991-4 wall classes
     D1-D3 are.
@@ -182,6 +185,10 @@ class bulkFrictionWallFvPatchVectorField
             scalarField& rhoW,
             scalarField& w
         ) const;
+
+        //- Keep the relaxed traction's face velocity between rest and the
+        //- cell's tangential velocity Uct (k = nu_w deltaCoeffs)
+        void boundTraction(const scalarField& k, const vectorField& Uct);
 
 
 public:
