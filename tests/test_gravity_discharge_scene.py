@@ -201,6 +201,7 @@ def test_a_hopper_discharges_about_as_fast_as_a_flat_bottom(sand: Path) -> None:
     rep = json.loads((case / "report" / "report.json").read_text())
     assert rep["discharge_steady"] is True
     assert 0.7 < rep["ratio_to_beverloo"] < 1.4
+    assert rep["beverloo"]["hopper_factor"] == 1.0  # no steeper than the stagnant zone
 
 
 @pytest.mark.openfoam

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from foam_bulk.model.beverloo import beverloo
+from foam_bulk.model.beverloo import beverloo, rose_tanaka_factor
 from foam_bulk.model.janssen import GRAVITY, WallLaw, shaft_stress_profile, wall_law
 
 ROOT3 = math.sqrt(3.0)
@@ -72,3 +72,18 @@ def test_beverloo_by_hand_and_its_conditions() -> None:
     assert none.mass_flow_rate_kg_s is None and "particle_size" in none.notes[0]
     slot = beverloo(500.0, 0.3, 1e-3, shape="plane")
     assert slot.mass_flow_rate_kg_s is None and "slot" in slot.notes[0]
+
+
+def test_rose_tanaka_factor_by_hand() -> None:
+    # a 20 deg cone under a stagnant zone of 45 deg: (tan 20 deg * 1)^-0.35
+    assert rose_tanaka_factor(20.0) == pytest.approx(0.36397023 ** -0.35, rel=1e-7)
+    assert rose_tanaka_factor(20.0) == pytest.approx(1.4244, rel=1e-4)
+    # (tan 10 deg tan 60 deg)^-0.35 = (0.17633 * 1.73205)^-0.35
+    assert rose_tanaka_factor(10.0, 60.0) == pytest.approx(0.3054073 ** -0.35, rel=1e-6)
+    # a hopper as flat as the stagnant zone or flatter, and a flat bottom: no gain
+    assert rose_tanaka_factor(45.0) == 1.0
+    assert rose_tanaka_factor(60.0) == 1.0
+    assert rose_tanaka_factor(90.0) == 1.0
+    assert rose_tanaka_factor(44.0) > 1.0
+    with pytest.raises(ValueError, match="expected"):
+        rose_tanaka_factor(0.0)

@@ -92,8 +92,12 @@ def _flow_line(n: ReportNumbers, rate: float) -> str:
         return f"{text}; NOT STEADY (not averaged); {share:.1f} % discharged"
     t0, t1 = n.mass_flow_rate_steady_s or (math.nan, math.nan)
     ratio = n.ratio_to_beverloo
+    hopper = n.beverloo.hopper_factor
+    hopper_text = (f" ({ratio / hopper:.3g} of it times Rose and Tanaka's hopper factor "
+                   f"{hopper:.3g})"
+                   if ratio is not None and hopper is not None and hopper > 1.0 else "")
     return (f"{text}; steady from {t0:.3g} to {t1:.3g} s"
-            + (f", {ratio:.3g} of Beverloo" if ratio is not None else "")
+            + (f", {ratio:.3g} of Beverloo{hopper_text}" if ratio is not None else "")
             + f"; {share:.1f} % discharged")
 
 

@@ -125,6 +125,9 @@ def _discharge_rows(n: ReportNumbers) -> list[tuple[str, str]]:
     bev_text = _num(n.beverloo_mass_flow_rate_kg_s, unit="kg/s")
     if bev.particle_size_m is not None:
         bev_text += f" (d = {_num(bev.particle_size_m, 1e3, 'mm', 3)})"
+    if bev.hopper_factor is not None and bev.hopper_factor > 1.0:
+        bev_text += (f"; times Rose and Tanaka's hopper factor {bev.hopper_factor:.3g}: "
+                     f"{_num(bev.hopper_mass_flow_rate_kg_s, unit='kg/s')}")
     if not bev.valid:
         bev_text += "; conditions not met: " + "; ".join(bev.notes)
     rows.append(("Beverloo's free-outflow capacity of the outlet (C = 0.58, k = 1.5)",

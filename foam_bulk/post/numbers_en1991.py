@@ -30,6 +30,14 @@ class BeverlooNumbers(Record):
     outlet_diameter_m: float = key("m", "the outlet's diameter (a slot's width)")
     valid: bool = key("-", "all of Beverloo's conditions hold")
     notes: list[str] = key("", "each condition that does not hold")
+    hopper_factor: float | None = key(
+        "-", "Rose and Tanaka's (tan theta tan beta)^-0.35: a hopper of half-angle theta "
+        "steeper than a flat bottom's stagnant zone (beta = 45 deg to the horizontal) "
+        "discharges this much faster; 1 for a flat bottom or a flatter hopper",
+        omit_none=True, default=None)
+    hopper_mass_flow_rate_kg_s: float | None = key(
+        "kg/s", "Beverloo's rate times hopper_factor (absent without Beverloo's)",
+        omit_none=True, default=None)
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ from foam_bulk._util import did_you_mean
 from foam_bulk.case.geometry import SiloGeometry
 from foam_bulk.errors import ReportError, SceneError
 from foam_bulk.model import en1991
-from foam_bulk.model.beverloo import BEVERLOO_C, BEVERLOO_K, Beverloo, beverloo
+from foam_bulk.model.beverloo import BEVERLOO_C, BEVERLOO_K, Beverloo, beverloo, rose_tanaka_factor
 from foam_bulk.model.janssen import GRAVITY, WallLaw, wall_law
 from foam_bulk.model.material import (
     DruckerPrager,
@@ -249,6 +249,9 @@ def en1991_numbers(en: en1991.En1991Parameters, rho_b: float, silo: SiloGeometry
 
 
 def beverloo_numbers(bev: Beverloo, silo: SiloGeometry) -> BeverlooNumbers:
+    factor = rose_tanaka_factor(silo.hopper_half_angle_deg)
+    w = bev.mass_flow_rate_kg_s
     return BeverlooNumbers(C=BEVERLOO_C, k=BEVERLOO_K, particle_size_m=bev.particle_size_m,
-                           outlet_diameter_m=silo.outlet_diameter, valid=bev.valid,
-                           notes=bev.notes)
+                           outlet_diameter_m=silo.outlet_diameter, hopper_factor=factor,
+                           hopper_mass_flow_rate_kg_s=None if w is None else w * factor,
+                           valid=bev.valid, notes=bev.notes)
