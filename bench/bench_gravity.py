@@ -15,9 +15,10 @@ Runs (one at a time, one core):
   Beverloo, Leniger and van de Velde, Chem. Eng. Sci. 15, 1961), the fitted exponent of W
   against D_o - k d and a free fit of C and k (foam_bulk.post.discharge_rates);
 - the hourglass: D25 and D45 filled to 1 and to 2 D_s;
-- hoppers of 20 and 45 deg half-angle (H20-, H45-): D25, D35 and D45 (their exponent and
-  free fit as the flat bottom's), and the hourglass pairs at D25 (the report's flow pattern
-  at the end; Beverloo's is a flat bottom's rate); the
+- hoppers of 20 and 45 deg half-angle (H20-, H45-, no-slip walls) and the 20 deg one with
+  a friction wall of 20 deg (H20F-, in mass flow by Jenike): D25, D35 and D45 (their
+  exponent and free fit as the flat bottom's), and the hourglass pairs at D25 (the
+  report's flow pattern at the end; Beverloo's is a flat bottom's rate); the
   20 deg hopper alone is 1.03 D_s high, so its silos are filled to 2.5 D_s, the pair to
   2.5 and 3.5 (with less than about 1.5 D_s of shaft above the hopper its rate still
   grows as the fill falls: docs/numerics/2026-12-18-hopper-outlet-cells.md);
@@ -30,7 +31,9 @@ Runs (one at a time, one core):
 The table prints per run: cells, outlet cells, the simulated time, the run's wall time,
 its solvers' CPU time per simulated second (the target: under 2 minutes for the coarse
 flat case; CPU time, as other jobs may share the cores), the steady part, W, Beverloo's
-W, their ratio and the discharged fraction.
+W, their ratio, the ratio over Rose and Tanaka's hopper factor (R-T: 1.42 for the 20 deg
+hopper, 1 for the flat bottom and the 45 deg hopper; report.json's beverloo.hopper_factor)
+and the discharged fraction.
 
 Run: ``make bench-discharge`` (about 30 minutes on one core), or
 ``python bench/bench_gravity.py [--only D25 ...] [--keep DIR] [--json FILE]``.
@@ -72,7 +75,7 @@ hopper_half_angle_deg = {hopper}
 outlet_diameter = {d_o}
 
 [wall]
-type = "noSlip"
+{wall}
 
 [outlet]
 type = "free"
@@ -84,6 +87,10 @@ rheology = "{rheology}"
 name = "interFoam"
 end_time = {end}
 """
+#: the wall of the 20 deg hopper's H20F- runs: a steel wall's friction of 20 deg puts it in
+#: mass flow by Jenike (his limit is then about 28 deg); the no-slip wall (as rough as the
+#: powder) allows him none
+FRICTION_WALL = 'type = "friction"\nfriction_angle_deg = 20'
 #: name -> (D_o / d, fill / D_s, end time [s], hopper half-angle [deg]; 90: flat)
 RUNS: dict[str, tuple[float, float, float, float]] = {
     "D15": (15, 1.5, 1.0, 90), "D20": (20, 1.5, 1.0, 90), "D25": (25, 1.5, 1.0, 90),
@@ -92,15 +99,16 @@ RUNS: dict[str, tuple[float, float, float, float]] = {
     "D45-fill1": (45, 1.0, 1.0, 90), "D45-fill2": (45, 2.0, 1.0, 90),
     "H20-D25": (25, 2.5, 1.0, 20), "H20-D35": (35, 2.5, 1.0, 20), "H20-D45": (45, 2.5, 1.0, 20),
     "H45-D25": (25, 1.5, 1.0, 45), "H45-D35": (35, 1.5, 1.0, 45), "H45-D45": (45, 1.5, 1.0, 45),
-    "H20-D25-fill2.5": (25, 2.5, 1.0, 20), "H20-D25-fill3.5": (25, 3.5, 1.0, 20),
+    "H20-D25-fill3.5": (25, 3.5, 1.0, 20),
+    "H20F-D25": (25, 2.5, 1.0, 20), "H20F-D35": (35, 2.5, 1.0, 20),
+    "H20F-D45": (45, 2.5, 1.0, 20), "H20F-D25-fill3.5": (25, 3.5, 1.0, 20),
     "H45-D25-fill1": (25, 1.0, 1.0, 45), "H45-D25-fill2": (25, 2.0, 1.0, 45),
 }
 #: the hourglass pairs: the rate at two fills (name -> the two runs)
 HOURGLASS: dict[str, tuple[str, str]] = {
     base: (f"{base}-fill{low}", f"{base}-fill{high}")
-    for base, low, high in (("D25", 1, 2), ("D45", 1, 2), ("H20-D25", 2.5, 3.5),
-                            ("H45-D25", 1, 2))
-}
+    for base, low, high in (("D25", 1, 2), ("D45", 1, 2), ("H45-D25", 1, 2))
+} | {base: (base, f"{base}-fill3.5") for base in ("H20-D25", "H20F-D25")}
 #: the cohesive example powder (cases/example-powder) in a 10 deg hopper of 1.2 m, its
 #: outlet a share of Jenike's critical outlet (foam_bulk.model.arching): name -> share
 COHESIVE: dict[str, float] = {"COH-0.7": 0.7, "COH-1.3": 1.3}
@@ -115,14 +123,15 @@ def _scene(name: str, material: Path) -> tuple[str, float, float]:
         d_o = COHESIVE[name] * jenike_outlet()
         text = SCENE.format(material=EXAMPLE, d=D, d_s=s["diameter"], height=s["height"],
                             d_o=f"{d_o:.4f}", end=s["end"], hopper=s["hopper"],
-                            rheology="drucker-prager")
+                            rheology="drucker-prager", wall='type = "noSlip"')
         text = text.replace(f"particle_size = {D}\n", "").replace(
             'rheology = "drucker-prager"', 'rheology = "drucker-prager"\nnu_max = 100.0')
         return text, COHESIVE[name], s["height"] / s["diameter"]
     ratio, fill, end, hopper = RUNS[name]
     d_o = ratio * D
+    wall = FRICTION_WALL if name.startswith("H20F") else 'type = "noSlip"'
     return SCENE.format(material=material, d=D, d_s=4 * d_o, height=fill * 4 * d_o, d_o=d_o,
-                        end=end, hopper=hopper, rheology="muI"), ratio, fill
+                        end=end, hopper=hopper, rheology="muI", wall=wall), ratio, fill
 
 
 def jenike_outlet() -> float:
@@ -162,6 +171,7 @@ def discharge(root: Path, material: Path, name: str, sets: list[str]) -> dict[st
             "steady": rep["discharge_steady"], "steady_s": rep.get("mass_flow_rate_steady_s"),
             "w": rep["mass_flow_rate_kg_s"], "beverloo": rep["beverloo_mass_flow_rate_kg_s"],
             "ratio": rep.get("ratio_to_beverloo"), "discharged": rep["mass_discharged_fraction"],
+            "hopper_factor": rep["beverloo"]["hopper_factor"],
             "rho_b": rep["bulk_density_kg_m3"], "sets": sets}
 
 
@@ -178,10 +188,11 @@ def _row(r: dict[str, Any]) -> str:
     w = "-" if r["w"] is None else f"{r['w']:.4g}"
     bev = "-" if r["beverloo"] is None else f"{r['beverloo']:.4g}"
     ratio = "-" if r["ratio"] is None else f"{r['ratio']:.3f}"
+    hop = "-" if r["ratio"] is None else f"{r['ratio'] / r['hopper_factor']:.3f}"
     per_s = r["cpu_s"] / r["t_end"] if r["t_end"] else float("nan")
     return (f"{r['name']:<10} {r['outlet_over_d']:>4g} {r['fill_over_ds']:>4g} {r['cells']:>6}"
             f" {r['outlet_cells']:>4} {r['t_end']:>6.2f} {r['wall_s']:>7.1f} {per_s:>7.1f}"
-            f" {part:>11} {w:>8} {bev:>8} {ratio:>6} {r['discharged']:>6.3f}")
+            f" {part:>11} {w:>8} {bev:>8} {ratio:>6} {hop:>6} {r['discharged']:>6.3f}")
 
 
 def _fit_line(label: str, subset: list[dict[str, Any]]) -> str:
@@ -201,7 +212,7 @@ def summary(rows: list[dict[str, Any]]) -> list[str]:
     outlets = [ok[n] for n in ("D15", "D20", "D25", "D35", "D45", "D50") if n in ok]
     lines = [] if len(outlets) >= 2 else ["fewer than two steady outlets: no fit"]
     subsets = [("flat", outlets)] + ([("flat", outlets[-3:])] if len(outlets) > 3 else [])
-    for hopper in ("H20", "H45"):
+    for hopper in ("H20", "H20F", "H45"):
         subsets.append((hopper, [ok[n] for n in (f"{hopper}-D{o}" for o in (25, 35, 45))
                                  if n in ok]))
     for label, subset in subsets:
@@ -235,7 +246,7 @@ def main() -> None:
           + (f", {' '.join(args.set)}" if args.set else ""))
     print(f"{'run':<10} {'Do/d':>4} {'fill':>4} {'cells':>6} {'out':>4} {'t [s]':>6}"
           f" {'wall s':>7} {'cpu/s':>7} {'steady s':>11} {'W kg/s':>8} {'Bev.':>8}"
-          f" {'ratio':>6} {'disch.':>6}")
+          f" {'ratio':>6} {'R-T':>6} {'disch.':>6}")
     rows = []
     for name in args.only:
         r = discharge(root, material, name, args.set)
