@@ -57,6 +57,11 @@ def _history_figure(n: ReportNumbers, name: str) -> Figure:
     if n.beverloo_mass_flow_rate_kg_s is not None:
         top.axhline(n.beverloo_mass_flow_rate_kg_s, color="tab:red", ls=":",
                     label=f"Beverloo {n.beverloo_mass_flow_rate_kg_s:.4g} kg/s")
+    hopper = n.beverloo.hopper_mass_flow_rate_kg_s
+    if hopper is not None and (n.beverloo.hopper_factor or 1.0) > 1.0:
+        top.axhline(hopper, color="tab:red", ls="-.",
+                    label=f"times Rose and Tanaka's hopper factor "
+                          f"{n.beverloo.hopper_factor:.3g}: {hopper:.4g} kg/s")
     verdict = "" if n.discharge_steady else " (not steady)"
     top.set(ylabel="mass flow rate [kg/s]", title=f"Gravity discharge: {name}{verdict}")
     top.set_ylim(bottom=0)
