@@ -172,6 +172,17 @@ def test_the_step_is_the_viscous_one(sand: Path) -> None:
                         / "scene.json").read_text())
     assert given["values"]["solver"]["delta_t"]["value"] == pytest.approx(1e-3)
     assert any("rate depends on the step" in n for n in given["notes"])
+    assert not any("half of" in n for n in record["notes"])
+
+
+def test_a_stiffer_regularisation_is_told_to_check_the_step(sand: Path) -> None:
+    """Above nuMax 0.1 m2/s the step cap was not enough everywhere (a 2 D_s flat fill at
+    nuMax 1 ran at 0.44 of Beverloo, 1.22 at half the step): make-case says to check it."""
+    record = json.loads((_make(sand, "step-stiff", "--set", "model.nu_max=1.0")
+                         / "scene.json").read_text())
+    step = record["values"]["solver"]["delta_t"]["value"]
+    note = next(n for n in record["notes"] if "half of solver.delta_t" in n)
+    assert "model.nu_max = 1 m2/s is above 0.1" in note and f"({step:.3g} s)" in note
 
 
 def test_stop_fraction_is_checked_and_dropped_elsewhere(sand: Path,

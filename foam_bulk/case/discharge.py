@@ -38,9 +38,9 @@ from foam_bulk.model.janssen import GRAVITY
 from foam_bulk.openfoam import TWO_PHASE_SOLVER
 
 __all__ = ["DISCHARGE_DEFAULTS", "DISCHARGE_SOLUTION", "HOPPER_NON_ORTHOGONAL", "MAX_COURANT",
-           "ORTHOGONAL_SCHEMES", "OUTLET_ASPECT", "VISCOUS_STEP", "discharge_fields",
-           "discharge_numerics", "discharge_time_step", "hopper_correctors",
-           "is_gravity_discharge", "outlet_aspect", "outlet_resolution"]
+           "ORTHOGONAL_SCHEMES", "OUTLET_ASPECT", "STEP_CHECKED_NU_MAX", "VISCOUS_STEP",
+           "discharge_fields", "discharge_numerics", "discharge_time_step",
+           "hopper_correctors", "is_gravity_discharge", "outlet_aspect", "outlet_resolution"]
 
 #: the verified discharge's numerics, where the scene leaves them (key -> value)
 DISCHARGE_DEFAULTS: dict[str, Any] = {
@@ -62,6 +62,10 @@ HOPPER_NON_ORTHOGONAL = 2
 #: step), 0.272 at 8.6 and at 2.6 (0.1 % apart); the cohesive example powder bursts out
 #: and blows up at K 2500 (docs/numerics/2026-12-18-gravity-discharge-scene.md)
 VISCOUS_STEP = 8.0
+#: the largest nuMax [m2/s] at which VISCOUS_STEP was found enough: at nuMax 1 the coarse
+#: 25 d flat silo filled to 2 D_s ran at 0.44 of Beverloo at that cap and at 1.22 at half
+#: of it (docs/numerics/2026-12-18-hopper-20-friction-wall.md)
+STEP_CHECKED_NU_MAX = 0.1
 #: a hopper's bottom cell height over its width at the outlet, at most: the powder
 #: accelerates within about an outlet's width above it. Measured (the coarse 20 deg
 #: hopper, D_o 45 d, 0.4 s): 0.154 of Beverloo's flat rate with the default 10 cells up the
@@ -190,6 +194,12 @@ def discharge_time_step(d: Draft, silo: SiloGeometry, mesh: MeshCounts) -> None:
     d.values["solver.delta_t"] = dt
     d.records["solver.delta_t"] = Setting(
         dt, "s", f"{why}; the step adapts to maxCo {MAX_COURANT:g} below it")
+    if nu_max > STEP_CHECKED_NU_MAX:
+        d.notes.append(
+            f"{d.where('model.nu_max')} = {nu_max:g} m2/s is above {STEP_CHECKED_NU_MAX:g}, "
+            f"where the step cap of {VISCOUS_STEP:g} dx_min^2/nuMax was checked: a rate "
+            "there may depend on the step; compare it with a run at half of "
+            f"solver.delta_t ({dt:.3g} s)")
 
 
 def discharge_fields(scene: Scene) -> dict[str, dict[Any, Any]]:
