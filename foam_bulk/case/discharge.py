@@ -62,10 +62,10 @@ HOPPER_NON_ORTHOGONAL = 2
 #: step), 0.272 at 8.6 and at 2.6 (0.1 % apart); the cohesive example powder bursts out
 #: and blows up at K 2500 (docs/numerics/2026-12-18-gravity-discharge-scene.md)
 VISCOUS_STEP = 8.0
-#: the largest nuMax [m2/s] at which VISCOUS_STEP was found enough: at nuMax 1 the coarse
-#: 25 d flat silo filled to 2 D_s ran at 0.44 of Beverloo at that cap and at 1.22 at half
-#: of it (docs/numerics/2026-12-18-hopper-20-friction-wall.md)
-STEP_CHECKED_NU_MAX = 0.1
+#: the largest nuMax [m2/s] at which VISCOUS_STEP was found enough, the discharge's default:
+#: at nuMax 1 the coarse 25 d flat silo filled to 2 D_s ran at 0.44 of Beverloo at that cap
+#: and at 1.22 at half of it (docs/numerics/2026-12-18-hopper-20-friction-wall.md)
+STEP_CHECKED_NU_MAX: float = DISCHARGE_DEFAULTS["model.nu_max"]
 #: a hopper's bottom cell height over its width at the outlet, at most: the powder
 #: accelerates within about an outlet's width above it. Measured (the coarse 20 deg
 #: hopper, D_o 45 d, 0.4 s): 0.154 of Beverloo's flat rate with the default 10 cells up the
