@@ -159,7 +159,7 @@ end_time = 0.1
 @pytest.mark.openfoam
 def test_a_friction_wall_survives_the_powder_unloading_at_the_outlet(sand: Path) -> None:
     """A 20 deg hopper of 0.1 m with a 25 d free outlet, filled to 3.5 D_s (408 cells,
-    about 10 s): where the powder unloads at the outlet's rim a wall face's viscosity falls
+    about 20 s): where the powder unloads at the outlet's rim a wall face's viscosity falls
     by orders in one step. The under-relaxed traction over the new viscosity once put that
     face at 4e9 m/s and the run ended at 0.076 s in a floating-point exception; the wall's
     bounded traction keeps every face's tangential speed at most its cell's, and the
